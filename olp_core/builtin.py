@@ -1,0 +1,23 @@
+"""The implementations that ship with the core, registered like any plugin's.
+
+Imports of the implementation modules are inside the hooks so that loading plugins
+stays cheap.
+"""
+
+from __future__ import annotations
+
+from olp_core import hookimpl
+
+
+@hookimpl
+def olp_register_sequencers(register):
+    from olp_core.sequencing.as_read import AsReadSequencer
+
+    register("as-read", AsReadSequencer)
+
+
+@hookimpl
+def olp_register_geometry_classifiers(register):
+    from olp_core.classify.simple_geometry import SimpleGeometryClassifier
+
+    register("simple-geometry", SimpleGeometryClassifier)

@@ -1,0 +1,241 @@
+"""The ``olp`` command line. Commands parse arguments and call library functions.
+
+Exit codes: 0 success, 2 bad user input (file, job, option), 1 internal failure.
+Tracebacks only with ``--debug``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Callable, Iterator, Optional
+
+import typer
+
+from olp_core.errors import OlpError
+
+HELP = "Off-line programming for shipyard welding robots: CAD weld data → verified, ordered robot programs."
+
+
+class Session:
+    """What the commands share: the plugins (loaded once, on first need) and --debug."""
+
+    def __init__(self, load: Callable[[], object]) -> None:
+        self._load = load
+        self._plugins = None
+        self.debug = False
+
+    @property
+    def plugins(self):
+        if self._plugins is None:
+            self._plugins = self._load()
+        return self._plugins
+
+
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
+@contextmanager
+def user_errors(session: Session) -> Iterator[None]:
+    """Turn an :class:`OlpError` into one line on stderr and its exit code."""
+    try:
+        yield
+    except (typer.Exit, typer.Abort, KeyboardInterrupt):
+        raise
+    except OlpError as exc:
+        if session.debug:
+            raise
+        _stderr(f"error: {exc}")
+        raise typer.Exit(exc.exit_code) from None
+    except Exception as exc:  # noqa: BLE001 - an internal failure, shown without traceback
+        if session.debug:
+            raise
+        _stderr(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
+        raise typer.Exit(1) from None
+
+
+def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
+    """The ``olp`` app. ``load_plugins`` returns an :class:`olp_core.plugins.Plugins`
+    (tests pass one with throwaway plugins); default: the installed plugins."""
+    if load_plugins is None:
+        def load_plugins():
+            from olp_core.plugins import load_plugins as _load
+
+            plugins = _load(strict=False)
+            for info in plugins.failed():
+                _stderr(f"warning: plugin {info.name!r} failed to load: {info.error}")
+            return plugins
+
+    session = Session(load_plugins)
+    app = typer.Typer(name="olp", help=HELP, no_args_is_help=True, add_completion=False,
+                      pretty_exceptions_show_locals=False, rich_markup_mode=None)
+
+    @app.callback()
+    def _root(debug: bool = typer.Option(False, "--debug", help="Show full tracebacks.")) -> None:
+        session.debug = session.debug or debug
+
+    @app.command()
+    def run(
+        job: Path = typer.Argument(..., help="The job file (YAML)."),
+        out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default: the job's, or out/<job name>)."),
+        from_stage: Optional[str] = typer.Option(None, "--from", help="Rerun from this stage, reusing saved artifacts."),
+        seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (overrides the job's)."),
+        as_json: bool = typer.Option(False, "--json", help="Print summary.json instead of the report."),
+        debug: bool = typer.Option(False, "--debug", help="Show full tracebacks."),
+    ) -> None:
+        """Run a job: CAD import, classification, sequencing, programs, controller, scene."""
+        session.debug = session.debug or debug
+        with user_errors(session):
+            from olp_core.jobs import load_job
+            from olp_core.runner import run_job
+
+            loaded = load_job(job)
+            plugins = session.plugins
+            if as_json:
+                result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed)
+                print(json.dumps(result.summary, indent=2))
+                return
+            from rich.console import Console
+
+            from olp_core.report import render_run_report
+
+            console = Console()
+            err = Console(stderr=True)
+            with err.status("starting") as status:
+                def progress(label: str, i: int, n: int) -> None:
+                    status.update(f"[{i + 1}/{n}] {label}")
+
+                result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed, progress=progress)
+            render_run_report(result, console)
+
+    @app.command()
+    def validate(
+        job: Path = typer.Argument(..., help="The job file (YAML)."),
+        as_json: bool = typer.Option(False, "--json", help="Print the problems as JSON."),
+    ) -> None:
+        """Check a job file without running it; report every problem with its key and line."""
+        with user_errors(session):
+            from olp_core.jobs import JobValidationError, load_job
+            from olp_core.validate import job_problems
+
+            try:
+                loaded = load_job(job)
+                problems = job_problems(loaded, session.plugins)[0]
+            except JobValidationError as exc:
+                problems = exc.problems
+            if as_json:
+                print(json.dumps({"job": str(job), "valid": not problems,
+                                  "problems": [p.model_dump() for p in problems]}, indent=2))
+            else:
+                for p in problems:
+                    where = f"{job}:{p.line}" if p.line else str(job)
+                    _stderr(f"{where}: {p.loc}: {p.message}")
+                if not problems:
+                    print(f"{job}: valid")
+            if problems:
+                raise typer.Exit(2)
+
+    @app.command("plugins")
+    def plugins_cmd(as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+        """List installed plugins: version, what they register, load status."""
+        with user_errors(session):
+            from olp_core.listing import plugin_rows
+
+            rows = plugin_rows(session.plugins)
+            if as_json:
+                print(json.dumps(rows, indent=2))
+                return
+            from rich.console import Console
+            from rich.table import Table
+
+            t = Table("plugin", "distribution", "version", "registers", "status")
+            for r in rows:
+                regs = ", ".join(f"{k['kind']}: {', '.join(k['names'])}" for k in r["registers"]) or "—"
+                t.add_row(r["plugin"], r["distribution"] or "—", r["version"] or "—", regs, r["status"])
+            console = Console()
+            console.print(t)
+            for r in rows:
+                if r.get("error"):
+                    console.print(f"[red]{r['plugin']}[/red]: {r['error']}", markup=True, highlight=False)
+
+    @app.command()
+    def stages(as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+        """List the registered implementations by stage kind."""
+        with user_errors(session):
+            from olp_core.listing import stage_rows
+
+            rows = stage_rows(session.plugins)
+            if as_json:
+                print(json.dumps(rows, indent=2))
+                return
+            from rich.console import Console
+            from rich.table import Table
+
+            t = Table("stage", "kind", "name", "plugin", "description")
+            for r in rows:
+                t.add_row(r["stage"] or "—", r["kind"], r["name"], r["plugin"], r["description"])
+            Console().print(t)
+
+    @app.command()
+    def schema() -> None:
+        """Print the JSON schema of job files."""
+        from olp_core.jobs import Job
+
+        print(json.dumps(Job.model_json_schema(), indent=2))
+
+    @app.command()
+    def inspect(
+        path: Path = typer.Argument(..., help="A CAD file."),
+        reader: Optional[str] = typer.Option(None, "--reader", help="A registered CAD reader (default: by content)."),
+        as_json: bool = typer.Option(False, "--json", help="Print JSON."),
+    ) -> None:
+        """Read one CAD file and show its block, joints and welds (lengths from the geometry)."""
+        with user_errors(session):
+            from olp_core.inspect import block_report, read_cad_file
+
+            block, used, warnings = read_cad_file(path, session.plugins, reader)
+            data = block_report(block, used)
+            if as_json:
+                data["warnings"] = warnings
+                print(json.dumps(data, indent=2))
+                return
+            from rich.console import Console
+
+            from olp_core.inspect import render_block
+
+            render_block(data, warnings, Console())
+
+    _register_plugin_commands(app, session)
+    return app
+
+
+def _register_plugin_commands(app: typer.Typer, session: Session) -> None:
+    try:
+        from olp_core.commands import robots as robot_commands
+    except ImportError:  # the robot commands arrive with the kinematics package
+        robot_commands = None
+    if robot_commands is not None:
+        robot_commands.add_commands(app)
+    for impl in reversed(session.plugins.pm.hook.olp_register_commands.get_hookimpls()):
+        try:
+            impl.function(app=app)
+        except Exception as exc:  # noqa: BLE001 - one broken plugin must not break the CLI
+            if session.debug:
+                raise
+            _stderr(f"warning: plugin {impl.plugin_name!r}: olp_register_commands failed: {type(exc).__name__}: {exc}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point."""
+    app = build_app()
+    debug = "--debug" in (argv if argv is not None else sys.argv[1:])
+    try:
+        app(args=argv, prog_name="olp")
+    except OlpError as exc:  # raised outside a command (plugin loading, app construction)
+        if debug:
+            raise
+        _stderr(f"error: {exc}")
+        sys.exit(exc.exit_code)

@@ -1,0 +1,50 @@
+"""A welding sequence: per robot, the seams in order, each with its direction."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class SeamVisit(BaseModel):
+    """One seam in the order; ``reversed`` welds it from its end point to its start."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    seam: str
+    reversed: bool = False
+
+
+class RobotSequence(BaseModel):
+    """The ordered seams of one robot, with weld length and travel between seams (mm)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    robot: str
+    visits: list[SeamVisit] = Field(default_factory=list)
+    weld_mm: float = 0.0
+    travel_mm: float = 0.0
+
+
+class Sequence(BaseModel):
+    """The sequencer's artifact.
+
+    ``cost`` is in the unit of ``metric`` (mm for ``euclidean``, degrees for joint
+    metrics, seconds for ``time``); ``details`` carries sequencer-specific data
+    (convergence history, optimality proof, ...).
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    sequencer: str
+    metric: str = "euclidean"
+    cost: float = 0.0
+    robots: list[RobotSequence]
+    details: dict[str, Any] = Field(default_factory=dict)
+
+    def for_robot(self, name: str) -> RobotSequence:
+        for r in self.robots:
+            if r.robot == name:
+                return r
+        raise KeyError(name)

@@ -1,0 +1,1 @@
+"""Geometry of seams and torch poses (mm, degrees at the surface; radians inside)."""

@@ -1,0 +1,48 @@
+"""Safe file names from names that come from CAD files and jobs."""
+
+from __future__ import annotations
+
+import re
+import unicodedata
+from pathlib import Path, PurePosixPath
+
+from olp_core.errors import UserInputError
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+_RESERVED = {"CON", "PRN", "AUX", "NUL", *(f"COM{i}" for i in range(1, 10)), *(f"LPT{i}" for i in range(1, 10))}
+
+
+def safe_filename(name: str, *, default: str = "unnamed", max_len: int = 64) -> str:
+    """A file name made from ``name``: ASCII letters, digits, ``.``, ``_`` and ``-`` only,
+    no leading dot, no path separators, at most ``max_len`` characters.
+
+    ``safe_filename("../../x")`` is ``"x"``; ``safe_filename("FR65-74sl")`` is unchanged.
+    """
+    s = unicodedata.normalize("NFKD", str(name)).encode("ascii", "ignore").decode("ascii")
+    s = _UNSAFE.sub("_", s)
+    s = re.sub(r"\.{2,}", "_", s)  # no '..'
+    s = re.sub(r"_{2,}", "_", s)
+    s = s.strip("._-")
+    s = s[:max_len].rstrip("._-")
+    if not s:
+        s = default
+    if s.split(".")[0].upper() in _RESERVED:
+        s = "_" + s
+    return s
+
+
+def safe_join(root: Path, *parts: str) -> Path:
+    """``root / parts`` after checking that the result stays inside ``root``.
+
+    Each part is a relative POSIX path; absolute parts and ``..`` are rejected with a
+    :class:`UserInputError`.
+    """
+    root = Path(root)
+    rel = PurePosixPath(*parts) if parts else PurePosixPath(".")
+    if rel.is_absolute() or any(p == ".." for p in rel.parts) or "\\" in str(rel):
+        raise UserInputError(f"output path {str(rel)!r} would leave the output folder")
+    out = root.joinpath(*rel.parts)
+    resolved_root = root.resolve()
+    if resolved_root != out.resolve() and resolved_root not in out.resolve().parents:
+        raise UserInputError(f"output path {str(rel)!r} would leave the output folder")
+    return out

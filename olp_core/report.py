@@ -1,0 +1,120 @@
+"""The terminal report of a run (rich). Reads the state and the summary; prints only."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+from rich.console import Console, Group
+from rich.panel import Panel
+from rich.table import Table
+
+SPARK = "▁▂▃▄▅▆▇█"
+
+
+def sparkline(values: list[float], width: int = 60) -> str:
+    """A one-line chart of ``values`` (resampled to at most ``width`` characters)."""
+    if not values:
+        return ""
+    if len(values) > width:
+        step = len(values) / width
+        values = [values[int(i * step)] for i in range(width)]
+    lo, hi = min(values), max(values)
+    span = hi - lo or 1.0
+    return "".join(SPARK[min(len(SPARK) - 1, int((v - lo) / span * (len(SPARK) - 1) + 0.5))] for v in values)
+
+
+def _fmt(x: Any, nd: int = 1) -> str:
+    if x is None:
+        return "—"
+    if isinstance(x, float):
+        return f"{x:,.{nd}f}"
+    return str(x)
+
+
+def render_run_report(result, console: Console) -> None:
+    """Print the report of :class:`olp_core.runner.RunResult` ``result``."""
+    s = result.summary
+    st = result.state
+    parts: list[Any] = []
+
+    stages = Table(title="Stages", title_justify="left", expand=False)
+    for col in ("stage", "implementation", "plugin"):
+        stages.add_column(col)
+    stages.add_column("time (s)", justify="right")
+    for t in s["stages"]:
+        stages.add_row(t["stage"], t["use"], t["plugin"], f"{t['seconds']:.3f}" + ("" if t.get("rerun", True) else " (saved)"))
+    parts.append(stages)
+
+    if st.seams is not None:
+        seams = st.seams.seams
+        cases = sorted({str(x.torch_case) if x.torch_case else "—" for x in seams})
+        counts = Counter((x.geometry_class.value, str(x.torch_case) if x.torch_case else "—") for x in seams)
+        lengths = Counter()
+        for x in seams:
+            lengths[x.geometry_class.value] += x.length_mm
+        t = Table(title=f"Seams: {len(seams)} by class and torch case (seed 1 eqs. 1–10)", title_justify="left")
+        t.add_column("class")
+        for c in cases:
+            t.add_column(f"case {c}", justify="right")
+        t.add_column("seams", justify="right")
+        t.add_column("length (mm)", justify="right")
+        for cls in sorted({x.geometry_class.value for x in seams}):
+            row = [str(counts.get((cls, c), 0) or "") for c in cases]
+            t.add_row(cls, *row, str(sum(counts.get((cls, c), 0) for c in cases)), f"{lengths[cls]:,.1f}")
+        parts.append(t)
+
+    robots = s.get("robots", [])
+    if robots:
+        t = Table(title="Robots", title_justify="left")
+        cols = [("robot", "robot"), ("model", "model"), ("seams", "seams"), ("weld (mm)", "weld_mm"),
+                ("travel (mm)", "travel_mm"), ("reachable", "reachable"), ("collisions", "collisions"),
+                ("cycle (s)", "cycle_time_s"), ("joint travel (°)", "joint_travel_deg")]
+        present = [(h, k) for h, k in cols if any(k in r for r in robots)]
+        for h, k in present:
+            t.add_column(h, justify="left" if k in ("robot", "model") else "right")
+        for r in robots:
+            row = []
+            for _, k in present:
+                v = r.get(k)
+                if k == "reachable" and v is not None:
+                    v = f"{v}/{r.get('points', '?')}"
+                row.append(_fmt(v, 2 if k == "cycle_time_s" else 1))
+            t.add_row(*row)
+        parts.append(t)
+
+    if st.sequence is not None:
+        seq = st.sequence
+        lines = [f"[bold]{seq.sequencer}[/bold]: {seq.metric} cost {seq.cost:,.3f}"]
+        conv = seq.details.get("convergence") if isinstance(seq.details, dict) else None
+        if isinstance(conv, dict) and conv.get("best"):
+            best = [float(v) for v in conv["best"]]
+            lines.append(f"best  {sparkline(best)}  {best[0]:,.1f} → {best[-1]:,.1f}")
+            if conv.get("mean"):
+                mean = [float(v) for v in conv["mean"]]
+                lines.append(f"mean  {sparkline(mean)}  {mean[0]:,.1f} → {mean[-1]:,.1f}")
+        for key, label in (("optimal", "proven optimal"), ("single_robot_cost", "one robot instead"),
+                           ("makespan_mm", "makespan (mm)")):
+            if key in seq.details:
+                lines.append(f"{label}: {_fmt(seq.details[key])}")
+        parts.append(Panel("\n".join(lines), title="Sequence", title_align="left", expand=False))
+
+    files = s.get("programs", [])
+    others = [f for f in s.get("files", []) if f not in files]
+    if files or others:
+        t = Table(title=f"Files written to {result.out_dir}", title_justify="left", show_header=False)
+        t.add_column("kind")
+        t.add_column("file")
+        for f in files:
+            t.add_row("program", f)
+        for f in others:
+            t.add_row("", f)
+        t.add_row("", "summary.json, artifacts/*.json")
+        parts.append(t)
+
+    if result.warnings:
+        parts.append(Panel("\n".join(f"• {w}" for w in result.warnings[:30])
+                           + (f"\n… and {len(result.warnings) - 30} more" if len(result.warnings) > 30 else ""),
+                           title=f"Warnings ({len(result.warnings)})", title_align="left", border_style="yellow",
+                           expand=False))
+    console.print(Panel(Group(*parts), title=f"olp run: {s['job']}", title_align="left", expand=False))

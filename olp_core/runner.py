@@ -1,0 +1,183 @@
+"""Running a job: stages in order, each artifact saved as JSON, failures attributed.
+
+The output folder is built in a temporary folder and moved into place only when every
+stage succeeded (:func:`olp_core.outdir.staged_output`).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from pydantic import BaseModel, ValidationError
+
+from olp_core.context import PipelineState, StageContext
+from olp_core.errors import OlpError, StageError, UserInputError
+from olp_core.jobs import LoadedJob
+from olp_core.outdir import staged_output
+from olp_core.plugins import Plugins
+from olp_core.validate import BoundStage, ValidJob, validate_job
+
+ARTIFACTS = "artifacts"
+
+
+def artifact_model(stage: str) -> type[BaseModel]:
+    """The pydantic model of a stage's artifact."""
+    from olp_core import domain, stages
+
+    return {
+        "read": domain.Block,
+        "classify": domain.SeamSet,
+        "sequence": domain.Sequence,
+        "check": stages.CheckReport,
+        "write": domain.ProgramSet,
+        "link": stages.LinkReport,
+        "scene": stages.SceneReport,
+    }[stage]
+
+
+def artifact_path(out_dir: Path, stage: str) -> Path:
+    return Path(out_dir) / ARTIFACTS / f"{stage}.json"
+
+
+@dataclass
+class StageTiming:
+    stage: str
+    use: str
+    plugin: str
+    seconds: float
+    rerun: bool = True
+
+
+@dataclass
+class RunResult:
+    """What a run produced: the output folder, the summary written there, the state."""
+
+    out_dir: Path
+    summary: dict[str, Any]
+    state: PipelineState
+    timings: list[StageTiming] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+def default_output(loaded: LoadedJob) -> Path:
+    """``job.output`` (relative to the job file) or ``out/<job name>`` in the working folder."""
+    if loaded.job.output:
+        return loaded.resolve(loaded.job.output)
+    return Path("out") / loaded.job.name
+
+
+def _execute(bound: BoundStage, impl: Any, ctx: StageContext, valid: ValidJob) -> BaseModel:
+    st = ctx.state
+    stage = bound.spec.stage
+    if stage == "read":
+        return impl.read(ctx.resolve(bound.spec.input), ctx)
+    if stage == "classify":
+        return impl.classify(st.block, ctx)
+    if stage == "sequence":
+        return impl.sequence(st.seams, ctx)
+    if stage == "check":
+        return impl.check(ctx)
+    if stage == "write":
+        from olp_core.planning import plan_programs
+
+        plan = plan_programs(st.seams, st.sequence, ctx.cell, st.block.name, valid.plan_options)
+        for seam_id in plan.skipped:
+            ctx.warn(f"seam {seam_id}: not programmed (torch case 3: indeterminate, not weldable by the robot)")
+        return impl.write(plan.programs, ctx)
+    if stage == "link":
+        return impl.send(st.programs, ctx)
+    if stage == "scene":
+        return impl.export(ctx)
+    raise AssertionError(stage)
+
+
+def _load_artifact(out_dir: Path, stage: str) -> BaseModel:
+    p = artifact_path(out_dir, stage)
+    if not p.is_file():
+        raise UserInputError(f"no saved artifact for stage {stage!r}; run the whole job once first", path=p)
+    try:
+        return artifact_model(stage).model_validate_json(p.read_text(encoding="utf-8"))
+    except ValidationError as exc:
+        raise UserInputError(f"saved artifact does not load: {exc.errors()[0]['msg']}", path=p) from None
+
+
+def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, from_stage: str | None = None,
+            seed: int | None = None, progress: Callable[[str, int, int], None] | None = None) -> RunResult:
+    """Validate and run ``loaded``.
+
+    :param out: output folder (default :func:`default_output`).
+    :param from_stage: rerun from this stage, loading earlier artifacts from ``out``.
+    :param seed: overrides the job's seed.
+    :param progress: called as ``progress(stage_label, index, count)`` before each stage.
+    :raises JobValidationError: the job does not validate (nothing ran).
+    :raises StageError: a stage failed (names stage, implementation and plugin).
+    """
+    from olp_core.summary import build_summary
+
+    valid = validate_job(loaded, plugins)
+    job = loaded.job
+    target = Path(out) if out is not None else default_output(loaded)
+    names = [b.spec.stage for b in valid.stages]
+    start = 0
+    if from_stage is not None:
+        if from_stage not in names:
+            raise UserInputError(f"--from {from_stage}: the job has no such stage; stages: {', '.join(names)}",
+                                 path=loaded.path)
+        start = names.index(from_stage)
+        if start and not target.is_dir():
+            raise UserInputError(f"--from {from_stage}: output folder {target} does not exist; run the whole job first")
+    run_seed = job.seed if seed is None else seed
+    timings: list[StageTiming] = []
+    with staged_output(target, copy_existing=start > 0) as tmp:
+        ctx = StageContext(cell=job.cell, out_dir=tmp, job_dir=loaded.folder, seed=run_seed, job_name=job.name,
+                           plugins=plugins)
+        previous = _previous_timings(tmp) if start else {}
+        for bound in valid.stages[:start]:
+            setattr(ctx.state, bound.spec.stage, _load_artifact(tmp, bound.spec.stage))
+            t = previous.get(bound.spec.stage)
+            timings.append(StageTiming(bound.spec.stage, bound.spec.use, bound.entry.plugin,
+                                       t if t is not None else 0.0, rerun=False))
+        hook = plugins.pm.hook
+        for bound in valid.stages[start:]:
+            spec = bound.spec
+            if progress:
+                progress(str(spec), bound.index, len(valid.stages))
+            hook.olp_before_stage(stage=spec, ctx=ctx)
+            t0 = time.perf_counter()
+            try:
+                impl = bound.instantiate()
+                artifact = _execute(bound, impl, ctx, valid)
+                if not isinstance(artifact, artifact_model(spec.stage)):
+                    raise TypeError(f"returned {type(artifact).__name__}, expected {artifact_model(spec.stage).__name__}")
+            except BaseException as exc:
+                hook.olp_on_stage_error(stage=spec, ctx=ctx, error=exc)
+                if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+                    raise
+                if isinstance(exc, StageError):
+                    raise
+                raise StageError(spec.stage, spec.use, bound.entry.plugin, exc) from exc
+            seconds = time.perf_counter() - t0
+            setattr(ctx.state, spec.stage, artifact)
+            hook.olp_after_stage(stage=spec, ctx=ctx, artifact=artifact, seconds=seconds)
+            p = ctx.output_path(ARTIFACTS, f"{spec.stage}.json")
+            p.write_text(artifact.model_dump_json(indent=2) + "\n", encoding="utf-8")
+            timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
+        summary = build_summary(loaded, ctx, timings)
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    summary_out = dict(summary)
+    return RunResult(out_dir=target, summary=summary_out, state=ctx.state, timings=timings, warnings=ctx.warnings)
+
+
+def _previous_timings(out_dir: Path) -> dict[str, float]:
+    try:
+        data = json.loads((out_dir / "summary.json").read_text(encoding="utf-8"))
+        return {s["stage"]: float(s["seconds"]) for s in data.get("stages", [])}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+__all__ = ["RunResult", "StageTiming", "run_job", "artifact_model", "artifact_path", "default_output", "OlpError"]

@@ -1,0 +1,1 @@
+"""Sequencing helpers shared by every sequencer: zone assignment and tour costs (mm)."""

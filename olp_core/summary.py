@@ -1,0 +1,81 @@
+"""``summary.json``: what a run did, in a stable, documented shape.
+
+Keys (later stages add theirs; these stay): ``job``, ``seed``, ``stages`` (each
+``stage``, ``use``, ``plugin``, ``seconds``), ``block``, ``seams`` (``count``,
+``by_class``, ``by_case``), ``robots`` (per robot: ``seams``, ``weld_mm``,
+``travel_mm``, ``cycle_time_s``, ``joint_travel_deg``, reachability), ``sequence``,
+``programs`` (paths relative to the output folder), ``files``, ``warnings``.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+from olp_core.context import StageContext
+from olp_core.jobs import LoadedJob
+
+
+def _r(x: float | None, nd: int = 1) -> float | None:
+    return None if x is None else round(float(x), nd)
+
+
+def build_summary(loaded: LoadedJob, ctx: StageContext, timings: list) -> dict[str, Any]:
+    st = ctx.state
+    out: dict[str, Any] = {
+        "job": loaded.job.name,
+        "job_file": str(loaded.path),
+        "seed": ctx.seed,
+        "stages": [
+            {"stage": t.stage, "use": t.use, "plugin": t.plugin, "seconds": round(t.seconds, 4), "rerun": t.rerun}
+            for t in timings
+        ],
+    }
+    if st.block is not None:
+        b = st.block
+        out["block"] = {"name": b.name, "joints": len(b.joints), "welds": len(b.welds()),
+                        "weld_length_mm": _r(sum(w.length_mm for w in b.welds())),
+                        "plates": len(b.geometry.meshes)}
+    if st.seams is not None:
+        seams = st.seams.seams
+        out["seams"] = {
+            "count": len(seams),
+            "by_class": dict(sorted(Counter(s.geometry_class.value for s in seams).items())),
+            "by_case": dict(sorted(Counter(str(s.torch_case) if s.torch_case else "none" for s in seams).items())),
+            "length_mm": _r(sum(s.length_mm for s in seams)),
+        }
+    robots: dict[str, dict[str, Any]] = {r.name: {"robot": r.name, "model": r.model} for r in ctx.cell.robots}
+    if st.sequence is not None:
+        seq = st.sequence
+        out["sequence"] = {"sequencer": seq.sequencer, "metric": seq.metric, "cost": _r(seq.cost, 3),
+                           **{k: v for k, v in seq.details.items() if isinstance(v, (int, float, str, bool))}}
+        for r in seq.robots:
+            robots.setdefault(r.robot, {"robot": r.robot}).update(
+                seams=len(r.visits), weld_mm=_r(r.weld_mm), travel_mm=_r(r.travel_mm))
+    if st.check is not None:
+        for r in st.check.robots:
+            robots.setdefault(r.robot, {"robot": r.robot}).update(
+                points=r.points, reachable=r.reachable, unreachable=len(r.unreachable),
+                collisions=len(r.collisions), cycle_time_s=_r(r.cycle_time_s, 2),
+                joint_travel_deg=_r(r.joint_travel_deg))
+    if st.link is not None:
+        for r in st.link.robots:
+            d = robots.setdefault(r.robot, {"robot": r.robot})
+            d.update(executed=r.executed, lines_executed=r.lines_executed, controller_errors=r.errors)
+            if r.cycle_time_s is not None:
+                d["cycle_time_s"] = _r(r.cycle_time_s, 2)
+    out["robots"] = list(robots.values())
+    files: list[str] = []
+    if st.programs is not None:
+        out["programs"] = [f for w in st.programs.written for f in w.files]
+        files += out["programs"]
+    else:
+        out["programs"] = []
+    for art in (st.check, st.scene):
+        if art is not None:
+            files += list(art.files)
+    if st.link is not None:
+        files += [r.trace_file for r in st.link.robots if r.trace_file]
+    out["files"] = files
+    out["warnings"] = list(ctx.warnings)
+    return out

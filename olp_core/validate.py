@@ -1,0 +1,91 @@
+"""Validating a job against the registry before anything runs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from olp_core.errors import UnknownImplementationError
+from olp_core.jobs import JobProblem, JobValidationError, LoadedJob, StageSpec, format_loc
+from olp_core.plugins import Plugins, kind_for_stage
+from olp_core.registry import Entry
+
+
+@dataclass(frozen=True)
+class BoundStage:
+    """A job stage bound to its registered implementation and validated options."""
+
+    spec: StageSpec
+    index: int
+    entry: Entry
+    options: BaseModel
+
+    def instantiate(self) -> Any:
+        return self.entry.impl(self.options)
+
+
+@dataclass(frozen=True)
+class ValidJob:
+    loaded: LoadedJob
+    stages: list[BoundStage]
+    plan_options: Any
+
+
+def _problem(loaded: LoadedJob, loc: tuple, message: str) -> JobProblem:
+    return JobProblem(loc=format_loc(loc), line=loaded.line_of(loc), message=message)
+
+
+def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem], list[BoundStage], Any]:
+    """Every problem of ``loaded`` against the registry: unknown implementations (with the
+    registered choices), options that do not validate, missing input files, unknown robot
+    models, planner options. Returns the problems, the bound stages and the plan options."""
+    problems: list[JobProblem] = []
+    bound: list[BoundStage] = []
+    job = loaded.job
+    reg = plugins.registry
+    for i, spec in enumerate(job.stages):
+        kind = kind_for_stage(spec.stage)
+        assert kind is not None  # the Job model checked the stage name
+        try:
+            entry = reg.get(kind.name, spec.use)
+        except UnknownImplementationError as exc:
+            problems.append(_problem(loaded, ("stages", i, "use"), exc.message))
+            continue
+        try:
+            opts = entry.impl.Options.model_validate(spec.options)
+        except ValidationError as exc:
+            for err in exc.errors():
+                loc = ("stages", i, "options", *err.get("loc", ()))
+                msg = "unknown option" if err.get("type") == "extra_forbidden" else err.get("msg", "invalid")
+                problems.append(_problem(loaded, loc, f"{msg} (options of {kind.label} {spec.use!r})"))
+            continue
+        if spec.input is not None:
+            p = loaded.resolve(spec.input)
+            if not p.is_file():
+                problems.append(_problem(loaded, ("stages", i, "input"), f"input file not found: {p}"))
+        bound.append(BoundStage(spec, i, entry, opts))
+    for i, robot in enumerate(job.cell.robots):
+        if robot.model not in reg.names("robot_model"):
+            choices = ", ".join(reg.names("robot_model")) or "none"
+            problems.append(_problem(loaded, ("cell", "robots", i, "model"),
+                                     f"no robot model named {robot.model!r}; registered: {choices}"))
+    plan_options = None
+    try:
+        from olp_core.planning import PlanOptions
+
+        plan_options = PlanOptions.model_validate(job.plan)
+    except ValidationError as exc:
+        for err in exc.errors():
+            msg = "unknown option" if err.get("type") == "extra_forbidden" else err.get("msg", "invalid")
+            problems.append(_problem(loaded, ("plan", *err.get("loc", ())), msg))
+    return problems, bound, plan_options
+
+
+def validate_job(loaded: LoadedJob, plugins: Plugins) -> ValidJob:
+    """Validate ``loaded`` completely; raise :class:`JobValidationError` listing every problem."""
+    problems, bound, plan_options = job_problems(loaded, plugins)
+    if problems:
+        raise JobValidationError(loaded.path, problems)
+    return ValidJob(loaded, bound, plan_options)
