@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from olp_core.domain.cell import Cell
 from olp_core.errors import JobFileError
@@ -67,9 +67,10 @@ class Job(BaseModel):
     output: str | None = None
     """Output folder, relative to the job file; default ``out/<name>`` in the working folder."""
 
-    @model_validator(mode="after")
-    def _order(self) -> "Job":
-        names = [s.stage for s in self.stages]
+    @field_validator("stages")
+    @classmethod
+    def _order(cls, stages: list[StageSpec]) -> list[StageSpec]:
+        names = [s.stage for s in stages]
         seen: set[str] = set()
         for i, n in enumerate(names):
             if n in seen:
@@ -81,9 +82,9 @@ class Job(BaseModel):
         order = [STAGE_ORDER.index(n) for n in names]
         if order != sorted(order):
             raise ValueError(f"stages must run in the order {' → '.join(STAGE_ORDER)}")
-        if names[0] == "read" and not self.stages[0].input:
+        if names and names[0] == "read" and not stages[0].input:
             raise ValueError("the 'read' stage needs an 'input' file")
-        return self
+        return stages
 
     def stage(self, name: str) -> StageSpec | None:
         for s in self.stages:
@@ -192,7 +193,7 @@ class JobProblem(BaseModel):
             if tuple(loc[:n]) in lines:
                 line = lines[tuple(loc[:n])]
                 break
-        msg = err.get("msg", "invalid")
+        msg = err.get("msg", "invalid").removeprefix("Value error, ")
         if err.get("type") == "extra_forbidden":
             msg = "unknown key"
         elif err.get("type") == "missing":

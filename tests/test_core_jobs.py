@@ -51,16 +51,18 @@ def test_stage_order_and_needs(write_job):
           - {stage: read, use: toy, input: x}
           - {stage: sequence, use: as-read}
         """)
-    with pytest.raises(JobValidationError, match="'sequence' needs a 'classify' stage before it"):
+    with pytest.raises(JobValidationError) as exc:
         load_job(p)
+    assert str(exc.value) == f"{p}:3: stages: stage 'sequence' needs a 'classify' stage before it"
     p = write_job("""\
         name: j
         cell: {robots: [{name: R1, model: toy-arm}]}
         stages:
           - {stage: read, use: toy, input: x}
           - {stage: classify, use: toy}
-          - {stage: write, use: toy}
           - {stage: sequence, use: as-read}
+          - {stage: scene, use: usd}
+          - {stage: write, use: toy}
         """)
     with pytest.raises(JobValidationError, match="must run in the order"):
         load_job(p)

@@ -7,14 +7,22 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, computed_field
+from pydantic import BaseModel, ConfigDict, Field, computed_field, model_validator
 
 Vec3 = tuple[float, float, float]
 
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _drop_computed(cls, data):
+        """Computed fields are written to JSON for readers of the artifacts; loading
+        the JSON back ignores them (they are recomputed)."""
+        if isinstance(data, dict) and cls.model_computed_fields:
+            data = {k: v for k, v in data.items() if k not in cls.model_computed_fields}
+        return data
 
 
 class Segment(_Model):
@@ -35,9 +43,10 @@ class Segment(_Model):
 
     def length_mm(self) -> float:
         """Path length in mm: the chord for a line, the arc length for an arc."""
-        a, b = np.asarray(self.start, float), np.asarray(self.end, float)
         if self.mid is None:
-            return float(np.linalg.norm(b - a))
+            import math
+
+            return math.dist(self.start, self.end)
         from olp_core.geometry.arcs import arc_through_points
 
         return arc_through_points(self.start, self.mid, self.end).length_mm
@@ -112,6 +121,7 @@ class Mesh(_Model):
     faces: list[tuple[int, int, int]]
 
     def to_trimesh(self):  # -> trimesh.Trimesh (lazy import: trimesh is heavy)
+        import numpy as np
         import trimesh
 
         return trimesh.Trimesh(np.asarray(self.vertices, float), np.asarray(self.faces, int), process=False)
@@ -127,6 +137,8 @@ class BlockGeometry(_Model):
         pts = [v for m in self.meshes for v in m.vertices]
         if not pts:
             return None
+        import numpy as np
+
         a = np.asarray(pts, float)
         lo, hi = a.min(axis=0), a.max(axis=0)
         return (tuple(map(float, lo)), tuple(map(float, hi)))  # type: ignore[return-value]
