@@ -219,7 +219,7 @@ def _register_plugin_commands(app: typer.Typer, session: Session) -> None:
         robot_commands = None
     if robot_commands is not None:
         robot_commands.add_commands(app)
-    for impl in reversed(session.plugins.pm.hook.olp_register_commands.get_hookimpls()):
+    for impl in session.plugins.pm.hook.olp_register_commands.get_hookimpls():
         try:
             impl.function(app=app)
         except Exception as exc:  # noqa: BLE001 - one broken plugin must not break the CLI

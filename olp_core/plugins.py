@@ -4,9 +4,9 @@ Steps (nothing happens at import time):
 
 1. a :class:`pluggy.PluginManager` for ``"olp"`` with :mod:`olp_core.hookspecs`;
 2. names in ``OLP_DISABLE_PLUGINS`` (comma separated) are blocked;
-3. entry points of the group ``olp`` are loaded (each plugin distribution has one);
+3. the core's built-in plugin (:mod:`olp_core.builtin`) is registered;
+4. entry points of the group ``olp`` are loaded (each plugin distribution has one);
    ``OLP_LOAD_PLUGINS`` (comma separated) restricts loading to the names given;
-4. the core's built-in plugin (:mod:`olp_core.builtin`) is registered;
 5. ``pm.check_pending()`` rejects hook implementations that match no hook;
 6. on first use of ``Plugins.registry``, every registration hook is called, one
    plugin at a time, so each registered implementation is attributed to its plugin.
@@ -105,7 +105,7 @@ def build_registry(pm: pluggy.PluginManager,
 
     for kind in registry.kinds.values():
         caller = getattr(pm.hook, kind.hook)
-        for impl in reversed(caller.get_hookimpls()):  # registration order
+        for impl in caller.get_hookimpls():  # registration order: core, entry points, extra
             plugin_name = impl.plugin_name
 
             def register(name: str, obj: Any, _kind: str = kind.name, _plugin: str = plugin_name) -> None:
@@ -155,6 +155,10 @@ def load_plugins(*, entry_points: bool = True, extra: Iterable[tuple[str, Any]] 
     only = _split_env("OLP_LOAD_PLUGINS")
     for name in blocked:
         pm.set_blocked(name)
+    import importlib
+
+    pm.register(importlib.import_module(BUILTIN), name="olp-core")
+    infos.append(PluginInfo("olp-core", "olp-core", _version("olp-core")))
     if entry_points:
         eps = sorted(md.entry_points(group=GROUP), key=lambda e: e.name)
         for ep in eps:
@@ -173,10 +177,6 @@ def load_plugins(*, entry_points: bool = True, extra: Iterable[tuple[str, Any]] 
                     raise PluginError(ep.name, f"failed to import {ep.value}: {exc}") from exc
                 continue
             pm.register(module, name=ep.name)
-    import importlib
-
-    pm.register(importlib.import_module(BUILTIN), name="olp-core")
-    infos.insert(0, PluginInfo("olp-core", "olp-core", _version("olp-core")))
     for name, obj in extra:
         pm.register(obj, name=name)
         infos.append(PluginInfo(name, None, None))

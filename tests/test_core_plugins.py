@@ -52,7 +52,7 @@ def test_duplicate_with_a_builtin_name_names_the_core():
         def olp_register_sequencers(self, register):
             register("as-read", _Seq)
 
-    with pytest.raises(DuplicateImplementationError, match="olp-core.*'x'"):
+    with pytest.raises(DuplicateImplementationError, match="by plugin 'olp-core' and by plugin 'x'"):
         load_plugins(entry_points=False, extra=[("x", A())]).registry
 
 

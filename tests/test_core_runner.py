@@ -79,7 +79,7 @@ def test_a_failed_rerun_keeps_the_previous_output(toy_job, toy_plugins, tmp_path
     out = tmp_path / "out"
     run_job(load_job(toy_job), toy_plugins, out=out)
     summary = (out / "summary.json").read_bytes()
-    (tmp_path / "block.toy").write_text("TOY\n1,2 3\n")
+    (tmp_path / "block.toy").write_text("TOY\n1,2,x 3,4,5\n")
     with pytest.raises(StageError) as exc:
         run_job(load_job(toy_job), toy_plugins, out=out)
     assert exc.value.exit_code == 2
