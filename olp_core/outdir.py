@@ -23,6 +23,9 @@ def staged_output(target: Path, *, copy_existing: bool = False) -> Iterator[Path
     target = Path(target).absolute()
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private; the output is an ordinary folder
     try:
         if copy_existing and target.is_dir():
             shutil.copytree(target, tmp, dirs_exist_ok=True)

@@ -1,0 +1,152 @@
+"""End to end with the installed plugins: the FR65 job, inspect on unseen files, bad input."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from olp_core.cli import build_app
+
+ROOT = Path(__file__).resolve().parents[1]
+JOB = ROOT / "jobs" / "fr65.yaml"
+runner = CliRunner()
+
+
+def olp(*args):
+    return runner.invoke(build_app(), [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def fr65_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fr65") / "out"
+    res = olp("run", JOB, "--out", out, "--json")
+    assert res.exit_code == 0, res.output
+    return out, json.loads(res.stdout)
+
+
+def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
+    out, summary = fr65_run
+    assert summary["job"] == "fr65"
+    assert summary["seams"]["count"] == 138
+    assert sum(summary["seams"]["by_class"].values()) == 138
+    assert set(summary["seams"]["by_class"]) == {"horizontal_line", "horizontal_curve", "vertical_line",
+                                                 "scallop", "hole"}
+    assert [s["stage"] for s in summary["stages"]][:4] == ["read", "classify", "sequence", "write"]
+    assert (out / "summary.json").is_file()
+    for stage in ("read", "classify", "sequence", "write"):
+        assert (out / "artifacts" / f"{stage}.json").is_file()
+    pgms = [p for p in summary["programs"] if p.endswith(".pgm")]
+    assert len(pgms) == 3  # one program triple per robot
+    for p in summary["programs"]:
+        assert (out / p).is_file()
+    assert sum(r["seams"] for r in summary["robots"]) == 138
+
+
+def test_fr65_second_run_is_byte_identical(fr65_run, tmp_path):
+    out, summary = fr65_run
+    res = olp("run", JOB, "--out", tmp_path / "again", "--json")
+    assert res.exit_code == 0, res.output
+    for p in summary["programs"]:
+        assert (tmp_path / "again" / p).read_bytes() == (out / p).read_bytes(), p
+
+
+FIG10 = ("BEGIN_INFO\n'S6G9';\nBEGIN_JOINT\nJ-1; 527-FR86A-1;527-FR86A-S1;15.5;18.0;\nBEGIN_WELD\n"
+         "W-1;H;0.707,-0.036,-0.706;525;\n  BEGIN_SEGMENT\n  1836,-25,314; 0,0,0 1836,500,314;\n"
+         "  END_SEGMENT\nEND_WELD\nEND_JOINT\nEND_INFO\n")
+
+UNSEEN = """BEGIN_INFO
+'B-7';
+BEGIN_JOINT
+J-1;\tPL-1;\tPL-2;\t12;\t10;
+BEGIN_WELD
+W-1;V;0.707,0.707,0;350;
+\tBEGIN_SEGMENT
+\t100,0,0; 0,0,0 100,0,350;
+\tEND_SEGMENT
+END_WELD
+BEGIN_WELD
+W-2;H;0,0,-1;314.2;
+  BEGIN_SEGMENT
+  0,0,0; 70.711,29.289,0 100,100,0;
+  100,100,0; 129.289,170.711,0 200,200,0;
+  END_SEGMENT
+END_WELD
+END_JOINT
+END_INFO
+"""
+
+
+@pytest.mark.parametrize("newline", ["\n", "\r\n", "\r"])
+def test_inspect_unseen_files_reports_geometric_lengths(tmp_path, newline):
+    f = tmp_path / "unseen.txt"
+    f.write_bytes(UNSEEN.replace("\n", newline).encode())
+    res = olp("inspect", f, "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    lengths = {w["id"]: w["length_mm"] for w in data["welds"]}
+    assert lengths["W-1"] == pytest.approx(350.0, abs=1e-6)  # vertical line
+    # two quarter circles of radius 100 mm
+    assert lengths["W-2"] == pytest.approx(2 * (3.141592653589793 * 100 / 2), abs=1e-3)
+    assert [s["kind"] for s in data["welds"][1]["segments"]] == ["arc", "arc"]
+    assert data["block"]["name"] == "B-7"
+
+
+def test_inspect_fig10(tmp_path):
+    f = tmp_path / "fig10.wld"
+    f.write_text(FIG10)
+    data = json.loads(olp("inspect", f, "--json").stdout)
+    assert data["welds"][0]["length_mm"] == 525.0 and data["welds"][0]["declared_length_mm"] == 525.0
+
+
+@pytest.mark.parametrize("text, where", [
+    (FIG10.replace("END_WELD\n", ""), ":10:"),           # missing END_WELD (END_JOINT found instead)
+    (FIG10.replace("1836,500,314", "1836,5x0,314"), ":8:"),
+    (FIG10[: FIG10.index("END_SEGMENT")], ":"),          # truncated
+    ("", ":"),
+])
+def test_broken_tribon_files_exit_2_without_traceback_or_output(tmp_path, text, where):
+    d = tmp_path / "job"
+    shutil.copytree(ROOT / "data" / "fr65", d / "data")
+    (d / "data" / "FR65-74sl.wld").write_text(text)
+    job = d / "job.yaml"
+    job.write_text(JOB.read_text().replace("../data/fr65/", "data/"))
+    out = tmp_path / "out"
+    res = olp("run", job, "--out", out)
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output
+    err = [ln for ln in res.stderr.splitlines() if ln.strip() and not ln.startswith("warning:")]
+    assert len(err) == 1 and "FR65-74sl.wld" + where in err[0], err
+    assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
+
+
+def test_broken_job_exits_2_naming_the_key(tmp_path):
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB.read_text().replace("use: simple-geometry", "use: simple-geometri")
+                   .replace("../data/fr65/", str(ROOT / "data" / "fr65") + "/"))
+    res = olp("run", job, "--out", tmp_path / "out")
+    assert res.exit_code == 2
+    assert "stages[1].use: no geometry classifier named 'simple-geometri'; registered: simple-geometry" in res.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_hostile_block_name_cannot_escape_the_output_folder(tmp_path):
+    d = tmp_path / "work"
+    d.mkdir()
+    (d / "evil.wld").write_text(FIG10.replace("'S6G9'", "'../../x'"))
+    job = d / "job.yaml"
+    job.write_text(
+        "name: evil\ncell:\n  robots: [{name: R1, model: dsme_gantry_robot}]\nstages:\n"
+        "  - {stage: read, use: tribon, input: evil.wld}\n  - {stage: classify, use: simple-geometry}\n"
+        "  - {stage: sequence, use: as-read}\n  - {stage: write, use: dsme}\n")
+    out = d / "out" / "evil"
+    res = olp("run", job, "--out", out, "--json")
+    assert res.exit_code == 0, res.output
+    files = json.loads(res.stdout)["programs"]
+    assert files and all((out / f).resolve().is_relative_to(out.resolve()) for f in files)
+    assert not list(tmp_path.rglob("x.pgm")) or all(p.resolve().is_relative_to(out.resolve())
+                                                    for p in tmp_path.rglob("*.pgm"))
