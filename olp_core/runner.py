@@ -85,8 +85,8 @@ def _execute(bound: BoundStage, impl: Any, ctx: StageContext, valid: ValidJob) -
         from olp_core.planning import plan_programs
 
         plan = plan_programs(st.seams, st.sequence, ctx.cell, st.block.name, valid.plan_options)
-        for seam_id in plan.skipped:
-            ctx.warn(f"seam {seam_id}: not programmed (torch case 3: indeterminate, not weldable by the robot)")
+        for skipped in plan.skipped:
+            ctx.warn(f"seam {skipped.seam} ({skipped.robot}): not programmed: {skipped.reason}")
         return impl.write(plan.programs, ctx)
     if stage == "link":
         return impl.send(st.programs, ctx)
