@@ -10,6 +10,20 @@ SAMPLE_S = 0.016
 """Sampling period of the simulation and of the state stream, s (seed 1 §3)."""
 
 
+class TrajectorySegment(BaseModel):
+    """One motion (or program line) of a trajectory: ``line`` is the value of
+    ``Trajectory.line`` while it runs, ``kind`` joint/linear/circular/dwell, ``seam`` the
+    seam it belongs to (None for travel), ``t0_s``/``t1_s`` its start and end time, s."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    line: int
+    kind: str
+    seam: str | None = None
+    t0_s: float
+    t1_s: float
+
+
 class Trajectory(BaseModel):
     """Joint positions of one robot every ``dt_s`` seconds.
 
@@ -28,6 +42,8 @@ class Trajectory(BaseModel):
     positions: list[list[float]]
     arc_on: list[bool] = Field(default_factory=list)
     line: list[int] = Field(default_factory=list)
+    segments: list[TrajectorySegment] = Field(default_factory=list)
+    """Optional: what each ``line`` value means (the checker fills it)."""
 
     @property
     def duration_s(self) -> float:
