@@ -1,0 +1,127 @@
+"""``olp sequence FILE``: order the points (or joint configurations) of a CSV file."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+METRIC_HELP = "euclidean (mm) | l1 (eq. 5, deg) | l2 (deg) | max (deg) | time (s)"
+
+
+def _floats(text: str | None, what: str, n: int) -> list[float] | None:
+    from olp_core.errors import UserInputError
+
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise UserInputError(f"{what}: expected numbers separated by commas, got {text!r}") from None
+    if len(vals) == 1:
+        vals = vals * n
+    if len(vals) != n or any(v <= 0 for v in vals):
+        raise UserInputError(f"{what}: expected one positive value or {n} (one per joint), got {text!r}")
+    return vals
+
+
+def sequence_command(
+    file: Path = typer.Argument(..., help="CSV: header row, one point (x, y[, z] mm) or joint configuration (deg) per row"),
+    metric: str = typer.Option("euclidean", "--metric", help=METRIC_HELP),
+    closed: bool = typer.Option(False, "--closed/--open", help="closed tour or open path (default --open)"),
+    start: Optional[int] = typer.Option(None, "--start", help="row index (0-based) that must come first"),
+    mode: str = typer.Option("default", "--mode", help="default (memetic GA + exact) | paper (seed papers' GA) | sa"),
+    seed: int = typer.Option(0, "--seed", help="random seed (same seed, same order)"),
+    as_json: bool = typer.Option(False, "--json", help="print a JSON object instead of the report"),
+    region_lambda: float = typer.Option(0.0, "--lambda", help="weight λ of the region term (eq. 6; column 'region')"),
+    vmax: Optional[str] = typer.Option(None, "--vmax", help="metric time: joint speeds, deg/s (one value or per joint)"),
+    amax: Optional[str] = typer.Option(None, "--amax", help="metric time: joint accelerations, deg/s² (one or per joint)"),
+    out: Optional[Path] = typer.Option(None, "--out", help="folder for convergence.png (default: none written)"),
+) -> None:
+    """Order the rows of FILE (and print the order, cost and convergence)."""
+    from olp_core.errors import OlpError
+
+    try:
+        _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out)
+    except OlpError as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(getattr(err, "exit_code", 2))
+
+
+def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out) -> None:
+    import numpy as np
+
+    from olp_core.errors import UserInputError
+    from olp_ga.csvinput import read_task_csv
+    from olp_ga.metrics import METRICS, UNITS, cost_matrix
+    from olp_ga.problem import TaskProblem
+    from olp_ga.solve import solve_tasks
+
+    if metric not in METRICS:
+        raise UserInputError(f"--metric: expected one of {', '.join(METRICS)}, got {metric!r}")
+    if mode not in ("default", "paper", "sa"):
+        raise UserInputError(f"--mode: expected default, paper or sa, got {mode!r}")
+    table = read_task_csv(file)
+    q = np.asarray(table.values, float)
+    n, d = q.shape
+    if metric == "euclidean" and d not in (2, 3):
+        raise UserInputError(f"metric euclidean expects 2 or 3 coordinate columns (x, y[, z]), found {d}: "
+                             f"{', '.join(table.columns)}", path=file)
+    if start is not None and not 0 <= start < n:
+        raise UserInputError(f"--start {start}: expected a row index from 0 to {n - 1}")
+    speeds = _floats(vmax, "--vmax", d)
+    accels = _floats(amax, "--amax", d)
+    if metric == "time" and (speeds is None or accels is None):
+        raise UserInputError("metric time needs --vmax and --amax (joint speeds deg/s, accelerations deg/s²)")
+    if region_lambda and table.region is None:
+        raise UserInputError("--lambda needs a 'region' (or 'mu') column in the file", path=file)
+    C = cost_matrix(metric, q, max_speed_deg_s=speeds, max_accel_deg_s2=accels, region_mu=table.region,
+                    weight_lambda=region_lambda)
+    problem = TaskProblem.from_points(C, closed=closed, start=start)
+    sol = solve_tasks(problem, mode=mode, seed=seed)
+    if out is not None:
+        from olp_ga.pictures import convergence_png
+
+        out.mkdir(parents=True, exist_ok=True)
+        convergence_png(out / "convergence.png", sol.best, sol.mean, title=f"{file.name}: {sol.method}",
+                        unit=UNITS[metric])
+    if as_json:
+        sys.stdout.write(json.dumps({"order": [int(i) for i in sol.order], "cost": round(sol.cost, 9),
+                                     "metric": metric, "optimal": sol.optimal,
+                                     "seconds": round(sol.seconds, 4)}) + "\n")
+        return
+    _report(file, table, sol, metric, UNITS[metric], closed, start)
+
+
+def _report(file, table, sol, metric, unit, closed, start) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    from olp_ga.pictures import sparkline
+
+    con = Console()
+    t = Table(title=f"olp sequence {file.name}", show_header=False, box=None)
+    t.add_row("tasks", str(len(sol.order)))
+    t.add_row("metric", f"{metric} [{unit}]")
+    t.add_row("path", ("closed tour" if closed else "open path") + (f", starting at row {start}" if start is not None else ""))
+    t.add_row("method", sol.method)
+    t.add_row("cost", f"{sol.cost:.3f} {unit}")
+    t.add_row("optimal", "yes (proven by the exact solver)" if sol.optimal else "not proven")
+    t.add_row("time", f"{sol.seconds:.2f} s")
+    con.print(t)
+    if len(sol.best) > 1:
+        con.print(f"convergence over {len(sol.best) - 1} generations, best {sol.best[0]:.3f} → {sol.best[-1]:.3f} {unit}")
+        con.print(f"  best {sparkline(sol.best)}")
+        if sol.mean:
+            con.print(f"  mean {sparkline(sol.mean)}")
+    con.print("order (row indices): " + " ".join(str(i) for i in sol.order))
+    con.print("order (labels):      " + " ".join(table.labels[i] for i in sol.order))
+
+
+def add_commands(app: typer.Typer) -> None:
+    """Add ``olp sequence`` to the root typer ``app``."""
+    app.command("sequence", help="Order the points or joint configurations of a CSV file (GA, exact, SA).")(
+        sequence_command)
