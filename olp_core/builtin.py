@@ -21,3 +21,17 @@ def olp_register_geometry_classifiers(register):
     from olp_core.classify.simple_geometry import SimpleGeometryClassifier
 
     register("simple-geometry", SimpleGeometryClassifier)
+
+
+@hookimpl
+def olp_register_scene_exporters(register):
+    from olp_core.scene.usd import UsdSceneExporter
+
+    register("usd", UsdSceneExporter)
+
+
+@hookimpl
+def olp_register_checkers(register):
+    from olp_core.check.kinematic import KinematicChecker
+
+    register("kinematic", KinematicChecker)

@@ -1,0 +1,144 @@
+"""Seed 1's cell: a hanging six-axis welding robot on a four-axis gantry (X, Y, Z, rotation).
+
+Seed 1 gives no dimensions; these are plausible ones for a shipyard subassembly line,
+documented in ``docs/robots.md``. One model = one robot **with its own four gantry
+axes** (a carriage on the shared bridge); a cell with three robots on one gantry lists
+three robots of this model, each with its own ``zone`` along X.
+
+Joint order (controller order, ``joint_names``):
+``gantry_x``, ``gantry_y``, ``gantry_z`` (prismatic, mm), ``gantry_r`` (revolute about
+the vertical, deg), then the arm ``joint_1`` … ``joint_6`` (deg, URDF convention: each
+joint relative to the previous link, as the DSME controller reports them).
+
+Frames: the URDF root ``base_link`` **is the cell's world frame {W}** (z up, floor at
+z = 0). At gantry values (x, y, z, r) the head's mount point is at (x, y, z) mm in {W},
+turned by r about z; the arm hangs from it (its J1 axis points down). The gantry's
+URDF limits are generous; the checker clamps the axes to the job's ``cell.gantry``
+spans and the robot's ``zone`` at run time (:mod:`olp_core.kinematics.gantry`).
+
+Arm (mm): mount → J2 axis 450 down and 150 out; upper arm 700; elbow offset 120;
+forearm 750 to the wrist centre; wrist → flange 100. Reach to the wrist centre
+150 + 700 + √(750² + 120²) ≈ 1610 mm. Joint axes as a FANUC-type arm (J1 +z, J2 +y,
+J3 −y, J4 −x, J5 −y, J6 −x in the hanging arm's frame). Torch: straight 22° gooseneck,
+TCP (−65, 0, 420) mm, P = −22° from the flange, as the FANUC model's.
+
+Link names (stable; the scene exporter prefixes them with the robot name):
+``base_link`` (= {W}), ``gantry_bridge``, ``gantry_carriage``, ``gantry_column``,
+``gantry_head``, ``arm_base``, ``link_1`` … ``link_6``, ``flange``, ``torch``, ``tcp``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+from olp_core.kinematics.urdf import Box, Cylinder, JointSpec, LinkSpec, RobotSpec, cylinder_between, urdf_from_spec
+from olp_core.robots import RobotModel
+
+R = math.radians
+
+TCP_TORCH = (-65.0, 0.0, 420.0, 0.0, -22.0, 0.0)
+"""TCP (x, y, z) mm, (w, p, r) deg relative to the flange: a 22° gooseneck MIG torch."""
+
+BRIDGE_HEIGHT_M = 5.0
+"""Height of the gantry bridge's beam above the floor, m (geometry only)."""
+
+ACCEL_TIME_S = 0.5
+"""Assumed time for each axis to reach its top speed, s."""
+
+GANTRY_JOINTS = ("gantry_x", "gantry_y", "gantry_z", "gantry_r")
+ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 7))
+
+
+def _gantry_arm_spec(name: str) -> RobotSpec:
+    d1, a1, a2, a3, d4, d6 = 0.450, 0.150, 0.700, 0.120, 0.750, 0.100
+    x_t, y_t, z_t = (c / 1000.0 for c in TCP_TORCH[:3])
+    w_t, p_t, r_t = (R(c) for c in TCP_TORCH[3:])
+    neck0 = (0.0, 0.0, 0.26)
+    neck1 = (x_t * 0.9, 0.0, neck0[2] + (z_t - neck0[2]) * 0.9)
+    h = BRIDGE_HEIGHT_M
+    links = [
+        LinkSpec("base_link"),
+        # bridge frame: (x, 0, 0); a beam across Y at the bridge height
+        LinkSpec("gantry_bridge", 2500.0, (Box((0.6, 12.0, 0.8), (0.0, 0.0, h)),), "blue"),
+        # carriage frame: (x, y, 0); rides on the beam
+        LinkSpec("gantry_carriage", 400.0, (Box((0.9, 0.9, 0.5), (0.0, 0.0, h - 0.65)),), "blue"),
+        # column frame: the mount point (x, y, z); the telescopic column rises above it
+        LinkSpec("gantry_column", 300.0, (Box((0.35, 0.35, 2.2), (0.0, 0.0, 1.25)),), "blue"),
+        # head frame: the mount point turned by gantry_r; the rotary head sits above it
+        LinkSpec("gantry_head", 120.0, (Cylinder(0.28, 0.15, (0.0, 0.0, 0.075)),), "grey"),
+        # arm base: hanging (z down); the J1 housing
+        LinkSpec("arm_base", 60.0, (Cylinder(0.20, 0.20, (0.0, 0.0, 0.10)),), "orange"),
+        LinkSpec("link_1", 50.0, (Cylinder(0.17, 0.15, (0.0, 0.0, 0.275)),
+                                  Box((0.30, 0.30, 0.24), (0.10, 0.0, d1))), "orange"),
+        LinkSpec("link_2", 30.0, (Box((0.16, 0.17, a2 + 0.18), (0.0, 0.0, a2 / 2.0)),), "orange"),
+        LinkSpec("link_3", 20.0, (Box((0.26, 0.19, 0.26), (0.0, 0.0, a3 / 2.0)),), "orange"),
+        LinkSpec("link_4", 16.0, (cylinder_between((0.12, 0.0, 0.0), (d4 - 0.07, 0.0, 0.0), 0.075),), "orange"),
+        LinkSpec("link_5", 7.0, (Box((0.13, 0.11, 0.12), (0.0, 0.0, 0.0)),), "orange"),
+        LinkSpec("link_6", 1.0, (cylinder_between((-0.03, 0.0, 0.0), (0.0, 0.0, 0.0), 0.05),), "dark"),
+        LinkSpec("flange"),
+        LinkSpec("torch", 3.0, (Cylinder(0.028, 0.26, (0.0, 0.0, 0.13)), cylinder_between(neck0, neck1, 0.012)),
+                 "dark"),
+        LinkSpec("tcp"),
+    ]
+    big = 100.0
+    joints = [
+        JointSpec("gantry_x", "prismatic", "base_link", "gantry_bridge", axis=(1.0, 0.0, 0.0),
+                  lower=-big, upper=big, velocity=0.5, effort=20000.0),
+        JointSpec("gantry_y", "prismatic", "gantry_bridge", "gantry_carriage", axis=(0.0, 1.0, 0.0),
+                  lower=-big / 5, upper=big / 5, velocity=0.5, effort=10000.0),
+        JointSpec("gantry_z", "prismatic", "gantry_carriage", "gantry_column", axis=(0.0, 0.0, 1.0),
+                  lower=0.0, upper=big / 10, velocity=0.3, effort=10000.0),
+        JointSpec("gantry_r", "revolute", "gantry_column", "gantry_head", axis=(0.0, 0.0, 1.0),
+                  lower=R(-360.0), upper=R(360.0), velocity=R(45.0), effort=5000.0),
+        JointSpec("arm_mount", "fixed", "gantry_head", "arm_base", rpy=(math.pi, 0.0, 0.0)),
+    ]
+    axes = [(0, 0, 1), (0, 1, 0), (0, -1, 0), (-1, 0, 0), (0, -1, 0), (-1, 0, 0)]
+    origins = [(0.0, 0.0, 0.0), (a1, 0.0, d1), (0.0, 0.0, a2), (0.0, 0.0, a3), (d4, 0.0, 0.0), (d6, 0.0, 0.0)]
+    parents = ["arm_base", "link_1", "link_2", "link_3", "link_4", "link_5"]
+    lim = _ARM_LIMITS_DEG
+    for i in range(6):
+        joints.append(JointSpec(ARM_JOINTS[i], "revolute", parents[i], f"link_{i + 1}", origins[i],
+                                (0.0, 0.0, 0.0), axes[i], R(lim[i][0]), R(lim[i][1]),  # type: ignore[arg-type]
+                                R(_ARM_SPEEDS[i])))
+    joints += [
+        JointSpec("joint_6-flange", "fixed", "link_6", "flange", rpy=(math.pi, -math.pi / 2.0, 0.0)),
+        JointSpec("flange-torch", "fixed", "flange", "torch"),
+        JointSpec("torch-tcp", "fixed", "torch", "tcp", (x_t, y_t, z_t), (w_t, p_t, r_t)),
+    ]
+    return RobotSpec(name, links, joints, {
+        "blue": (0.15, 0.3, 0.6, 1.0), "grey": (0.6, 0.6, 0.62, 1.0),
+        "orange": (0.95, 0.45, 0.1, 1.0), "dark": (0.2, 0.2, 0.22, 1.0)})
+
+
+_ARM_LIMITS_DEG = [(-180.0, 180.0), (-100.0, 135.0), (-160.0, 165.0), (-200.0, 200.0), (-135.0, 135.0),
+                   (-360.0, 360.0)]
+_ARM_SPEEDS = [120.0, 120.0, 140.0, 250.0, 250.0, 400.0]
+_GANTRY_LIMITS = [(-100000.0, 100000.0), (-20000.0, 20000.0), (0.0, 10000.0), (-360.0, 360.0)]
+_GANTRY_SPEEDS = [500.0, 500.0, 300.0, 45.0]
+
+
+def dsme_gantry_robot() -> RobotModel:
+    """The hanging six-axis welding robot of seed 1 on its four-axis gantry carriage."""
+    speeds = _GANTRY_SPEEDS + _ARM_SPEEDS
+    return RobotModel(
+        name="dsme_gantry_robot",
+        description="hanging 6-axis welding robot on a 4-axis gantry (X, Y, Z, rotation), reach 1610 mm",
+        urdf=urdf_from_spec(_gantry_arm_spec("dsme_gantry_robot")),
+        joint_names=[*GANTRY_JOINTS, *ARM_JOINTS],
+        lower_deg=[lo for lo, _ in _GANTRY_LIMITS + _ARM_LIMITS_DEG],
+        upper_deg=[hi for _, hi in _GANTRY_LIMITS + _ARM_LIMITS_DEG],
+        max_speed_deg_s=speeds,
+        max_accel_deg_s2=[round(v / ACCEL_TIME_S, 6) for v in speeds],
+        home_deg=[0.0, 0.0, 2500.0, 0.0, 0.0, 0.0, 0.0, 0.0, 90.0, 0.0],
+        base_link="base_link",
+        flange_link="flange",
+        tcp=TCP_TORCH,
+        convention="urdf",
+        mount="hanging",
+        tool_speed_max_mm_s=1000.0,
+    )
+
+
+MODELS: dict[str, Callable[[], RobotModel]] = {"dsme_gantry_robot": dsme_gantry_robot}
+"""Robot-model factories registered by the dsme_controller plugin, by name."""
