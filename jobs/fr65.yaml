@@ -25,6 +25,6 @@ stages:
   - stage: classify
     use: simple-geometry
   - stage: sequence
-    use: as-read
+    use: ga
   - stage: write
     use: dsme

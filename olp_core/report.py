@@ -32,6 +32,30 @@ def _fmt(x: Any, nd: int = 1) -> str:
     return str(x)
 
 
+def _grouped(files: list[str]) -> str:
+    """``dsme/A.pgm, dsme/A.rpy`` → ``dsme/A.{pgm,rpy}`` where the stems agree."""
+    stems = {f.rsplit(".", 1)[0] for f in files}
+    if len(stems) == 1 and all("." in f for f in files):
+        return f"{stems.pop()}.{{{','.join(f.rsplit('.', 1)[1] for f in files)}}}"
+    return ", ".join(files)
+
+
+def robots_comparison(seq) -> Table:
+    """One robot versus the cell's robots (seed 1 Fig. 18: 17 000 mm versus 7 250 mm)."""
+    d = seq.details
+    n = len(seq.robots)
+    t = Table(title=f"One robot versus {n} (seed 1 Fig. 18)", title_justify="left")
+    t.add_column("")
+    t.add_column("1 robot", justify="right")
+    t.add_column(f"{n} robots", justify="right")
+    weld = sum(r.weld_mm for r in seq.robots)
+    t.add_row("travel between seams (mm)", _fmt(d.get("single_robot_travel_mm")), _fmt(sum(r.travel_mm for r in seq.robots)))
+    t.add_row("longest robot: travel (mm)", _fmt(d.get("single_robot_travel_mm")), _fmt(d.get("multi_robot_max_travel_mm")))
+    t.add_row("longest robot: weld + travel (mm)", _fmt(d.get("single_robot_makespan_mm")), _fmt(d.get("makespan_mm")))
+    t.add_row("weld length (mm)", _fmt(weld), " / ".join(_fmt(r.weld_mm, 0) for r in seq.robots))
+    return t
+
+
 def render_run_report(result, console: Console) -> None:
     """Print the report of :class:`olp_core.runner.RunResult` ``result``."""
     s = result.summary
@@ -93,11 +117,12 @@ def render_run_report(result, console: Console) -> None:
             if conv.get("mean"):
                 mean = [float(v) for v in conv["mean"]]
                 lines.append(f"mean  {sparkline(mean)}  {mean[0]:,.1f} → {mean[-1]:,.1f}")
-        for key, label in (("optimal", "proven optimal"), ("single_robot_cost", "one robot instead"),
-                           ("makespan_mm", "makespan (mm)")):
-            if key in seq.details:
-                lines.append(f"{label}: {_fmt(seq.details[key])}")
+        d = seq.details
+        if "optimal" in d:
+            lines.append("optimality: " + ("proven by the exact solver" if d["optimal"] else "not proven (heuristic)"))
         parts.append(Panel("\n".join(lines), title="Sequence", title_align="left", expand=False))
+        if "single_robot_makespan_mm" in d and len(seq.robots) > 1:
+            parts.append(robots_comparison(seq))
 
     files = s.get("programs", [])
     others = [f for f in s.get("files", []) if f not in files]
@@ -105,8 +130,9 @@ def render_run_report(result, console: Console) -> None:
         t = Table(title=f"Files written to {result.out_dir}", title_justify="left", show_header=False)
         t.add_column("kind")
         t.add_column("file")
-        for f in files:
-            t.add_row("program", f)
+        if st.programs is not None:
+            for w in st.programs.written:
+                t.add_row(f"program {w.robot}", _grouped(w.files))
         for f in others:
             t.add_row("", f)
         t.add_row("", "summary.json, artifacts/*.json")

@@ -71,6 +71,8 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, timings: list) -> dict[s
         files += out["programs"]
     else:
         out["programs"] = []
+    if st.sequence is not None:
+        files += [p for p in st.sequence.details.get("pictures", []) if isinstance(p, str)]
     for art in (st.check, st.scene):
         if art is not None:
             files += list(art.files)

@@ -130,7 +130,8 @@ def test_broken_job_exits_2_naming_the_key(tmp_path):
                    .replace("../data/fr65/", str(ROOT / "data" / "fr65") + "/"))
     res = olp("run", job, "--out", tmp_path / "out")
     assert res.exit_code == 2
-    assert "stages[1].use: no geometry classifier named 'simple-geometri'; registered: simple-geometry" in res.stderr
+    assert "stages[1].use: no geometry classifier named 'simple-geometri'; registered: " in res.stderr
+    assert "simple-geometry" in res.stderr.split("registered: ")[1]
     assert not (tmp_path / "out").exists()
 
 
