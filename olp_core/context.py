@@ -12,14 +12,15 @@ from pydantic import BaseModel, ConfigDict
 from olp_core.naming import safe_join
 
 if TYPE_CHECKING:
-    from olp_core.domain import Block, Cell, ProgramSet, SeamSet, Sequence
+    from olp_core.domain import Block, Cell, ProgramSet, SeamSet
     from olp_core.plugins import Plugins
     from olp_core.robots import RobotModel
-    from olp_core.stages import CheckReport, LinkReport, SceneReport
 
 
 class PipelineState(BaseModel):
-    """The artifacts of the stages run so far, one field per stage."""
+    """The artifacts of the stages run so far, one field per stage (named as the stage);
+    ``block``, ``seams`` and ``programs`` are readable aliases of ``read``, ``classify``
+    and ``write``."""
 
     model_config = ConfigDict(arbitrary_types_allowed=True)
 
@@ -38,10 +39,6 @@ class PipelineState(BaseModel):
     @property
     def seams(self) -> "SeamSet | None":
         return self.classify
-
-    @property
-    def sequence_(self) -> "Sequence | None":
-        return self.sequence
 
     @property
     def programs(self) -> "ProgramSet | None":

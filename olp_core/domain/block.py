@@ -71,6 +71,12 @@ class Weld(_Model):
     ``torch`` is the torch direction vector of the file (unitless, normalised by the
     reader; a zero vector is rejected). ``declared_length_mm`` is what the CAD file
     states; ``length_mm`` is computed from the segments.
+
+    ``joints_deg`` is set by readers of point tasks defined in joint space (seed 2's
+    spot configurations): the robot configuration of the weld, degrees (mm for
+    prismatic joints) in the robot model's controller convention; such a weld has one
+    zero-length segment (``start == end``) at the configuration's TCP position.
+    ``None`` (the default) for welds given by their path.
     """
 
     id: str
@@ -83,6 +89,7 @@ class Weld(_Model):
     leg_mm: float | None = Field(default=None, gt=0)
     conditions: WeldingConditions | None = None
     source_line: int | None = None
+    joints_deg: list[float] | None = None
 
     @computed_field  # type: ignore[prop-decorator]
     @property

@@ -18,3 +18,17 @@ def olp_register_robot_models(register):
 
     for name, factory in MODELS.items():
         register(name, factory)
+
+
+@hookimpl
+def olp_register_controller_links(register):
+    from olp_dsme_controller.link import DsmeControllerLink
+
+    register("dsme", DsmeControllerLink)
+
+
+@hookimpl
+def olp_register_commands(app):
+    from olp_dsme_controller.commands import add_commands
+
+    add_commands(app)
