@@ -213,12 +213,10 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
 
 
 def _register_plugin_commands(app: typer.Typer, session: Session) -> None:
-    try:
-        from olp_core.commands import robots as robot_commands
-    except ImportError:  # the robot commands arrive with the kinematics package
-        robot_commands = None
-    if robot_commands is not None:
-        robot_commands.add_commands(app)
+    from olp_core.commands import robots, scaffold
+
+    robots.add_commands(app)
+    scaffold.add_commands(app)
     for impl in session.plugins.pm.hook.olp_register_commands.get_hookimpls():
         try:
             impl.function(app=app)

@@ -5,14 +5,14 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any
 
-from rich.console import Console, Group
+from rich.console import Console
 from rich.panel import Panel
 from rich.table import Table
 
 SPARK = "▁▂▃▄▅▆▇█"
 
 
-def sparkline(values: list[float], width: int = 60) -> str:
+def sparkline(values: list[float], width: int = 48) -> str:
     """A one-line chart of ``values`` (resampled to at most ``width`` characters)."""
     if not values:
         return ""
@@ -35,7 +35,7 @@ def _fmt(x: Any, nd: int = 1) -> str:
 def _grouped(files: list[str]) -> str:
     """``dsme/A.pgm, dsme/A.rpy`` → ``dsme/A.{pgm,rpy}`` where the stems agree."""
     stems = {f.rsplit(".", 1)[0] for f in files}
-    if len(stems) == 1 and all("." in f for f in files):
+    if len(files) > 1 and len(stems) == 1 and all("." in f for f in files):
         return f"{stems.pop()}.{{{','.join(f.rsplit('.', 1)[1] for f in files)}}}"
     return ", ".join(files)
 
@@ -77,7 +77,7 @@ def render_run_report(result, console: Console) -> None:
         lengths = Counter()
         for x in seams:
             lengths[x.geometry_class.value] += x.length_mm
-        t = Table(title=f"Seams: {len(seams)} by class and torch case (seed 1 eqs. 1–10)", title_justify="left")
+        t = Table(title=f"Seams: {len(seams)}, by class and torch case", title_justify="left")
         t.add_column("class")
         for c in cases:
             t.add_column(f"case {c}", justify="right")
@@ -90,13 +90,18 @@ def render_run_report(result, console: Console) -> None:
 
     robots = s.get("robots", [])
     if robots:
-        t = Table(title="Robots", title_justify="left")
-        cols = [("robot", "robot"), ("model", "model"), ("seams", "seams"), ("weld (mm)", "weld_mm"),
-                ("travel (mm)", "travel_mm"), ("reachable", "reachable"), ("collisions", "collisions"),
-                ("cycle (s)", "cycle_time_s"), ("joint travel (°)", "joint_travel_deg")]
-        present = [(h, k) for h, k in cols if any(k in r for r in robots)]
+        models = sorted({str(r.get("model")) for r in robots})
+        single_model = len(models) == 1
+        t = Table(title=f"Robots{': ' + models[0] if single_model else ''}", title_justify="left")
+        cols = [("robot", "robot"), ("model", "model"), ("seams", "seams"), ("weld mm", "weld_mm"),
+                ("travel mm", "travel_mm"), ("reach", "reachable"), ("hits", "collisions"),
+                ("cycle s", "cycle_time_s"), ("joints °", "joint_travel_deg")]
+        present = [(h, k) for h, k in cols if any(k in r for r in robots) and not (k == "model" and single_model)]
         for h, k in present:
             t.add_column(h, justify="left" if k in ("robot", "model") else "right")
+        if any(k == "reachable" for _, k in present):
+            t.caption = "reach: reachable teaching points; hits: collisions found"
+            t.caption_justify = "left"
         for r in robots:
             row = []
             for _, k in present:
@@ -124,6 +129,11 @@ def render_run_report(result, console: Console) -> None:
         if "single_robot_makespan_mm" in d and len(seq.robots) > 1:
             parts.append(robots_comparison(seq))
 
+    comparison = st.check.extra.get("comparison") if st.check is not None else None
+    if comparison:
+        parts.append(Panel("\n".join(str(x) for x in comparison), title="Against the paper", title_align="left",
+                           expand=False))
+
     files = s.get("programs", [])
     others = [f for f in s.get("files", []) if f not in files]
     if files or others:
@@ -143,4 +153,6 @@ def render_run_report(result, console: Console) -> None:
                            + (f"\n… and {len(result.warnings) - 30} more" if len(result.warnings) > 30 else ""),
                            title=f"Warnings ({len(result.warnings)})", title_align="left", border_style="yellow",
                            expand=False))
-    console.print(Panel(Group(*parts), title=f"olp run: {s['job']}", title_align="left", expand=False))
+    console.rule(f"[bold]olp run: {s['job']}[/bold]", align="left")
+    for part in parts:
+        console.print(part)
