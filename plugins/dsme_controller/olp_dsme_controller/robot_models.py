@@ -32,6 +32,8 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from olp_core.kinematics.gantry_urdf import (BRIDGE_HEIGHT_M, GANTRY_JOINTS, GANTRY_LIMITS, GANTRY_SPEEDS,  # noqa: F401
+                                             gantry_links_joints)
 from olp_core.kinematics.urdf import Box, Cylinder, JointSpec, LinkSpec, RobotSpec, cylinder_between, urdf_from_spec
 from olp_core.robots import RobotModel
 
@@ -40,13 +42,9 @@ R = math.radians
 TCP_TORCH = (-65.0, 0.0, 420.0, 0.0, -22.0, 0.0)
 """TCP (x, y, z) mm, (w, p, r) deg relative to the flange: a 22° gooseneck MIG torch."""
 
-BRIDGE_HEIGHT_M = 5.0
-"""Height of the gantry bridge's beam above the floor, m (geometry only)."""
-
 ACCEL_TIME_S = 0.5
 """Assumed time for each axis to reach its top speed, s."""
 
-GANTRY_JOINTS = ("gantry_x", "gantry_y", "gantry_z", "gantry_r")
 ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 7))
 
 
@@ -56,17 +54,8 @@ def _gantry_arm_spec(name: str) -> RobotSpec:
     w_t, p_t, r_t = (R(c) for c in TCP_TORCH[3:])
     neck0 = (0.0, 0.0, 0.26)
     neck1 = (x_t * 0.9, 0.0, neck0[2] + (z_t - neck0[2]) * 0.9)
-    h = BRIDGE_HEIGHT_M
-    links = [
-        LinkSpec("base_link"),
-        # bridge frame: (x, 0, 0); a beam across Y at the bridge height
-        LinkSpec("gantry_bridge", 2500.0, (Box((0.6, 12.0, 0.8), (0.0, 0.0, h)),), "blue"),
-        # carriage frame: (x, y, 0); rides on the beam
-        LinkSpec("gantry_carriage", 400.0, (Box((0.9, 0.9, 0.5), (0.0, 0.0, h - 0.65)),), "blue"),
-        # column frame: the mount point (x, y, z); the telescopic column rises above it
-        LinkSpec("gantry_column", 300.0, (Box((0.35, 0.35, 2.2), (0.0, 0.0, 1.25)),), "blue"),
-        # head frame: the mount point turned by gantry_r; the rotary head sits above it
-        LinkSpec("gantry_head", 120.0, (Cylinder(0.28, 0.15, (0.0, 0.0, 0.075)),), "grey"),
+    links, joints = gantry_links_joints("arm_base")  # the shared gantry (olp_core.kinematics.gantry_urdf)
+    links += [
         # arm base: hanging (z down); the J1 housing
         LinkSpec("arm_base", 60.0, (Cylinder(0.20, 0.20, (0.0, 0.0, 0.10)),), "orange"),
         LinkSpec("link_1", 50.0, (Cylinder(0.17, 0.15, (0.0, 0.0, 0.275)),
@@ -80,18 +69,6 @@ def _gantry_arm_spec(name: str) -> RobotSpec:
         LinkSpec("torch", 3.0, (Cylinder(0.028, 0.26, (0.0, 0.0, 0.13)), cylinder_between(neck0, neck1, 0.012)),
                  "dark"),
         LinkSpec("tcp"),
-    ]
-    big = 100.0
-    joints = [
-        JointSpec("gantry_x", "prismatic", "base_link", "gantry_bridge", axis=(1.0, 0.0, 0.0),
-                  lower=-big, upper=big, velocity=0.5, effort=20000.0),
-        JointSpec("gantry_y", "prismatic", "gantry_bridge", "gantry_carriage", axis=(0.0, 1.0, 0.0),
-                  lower=-big / 5, upper=big / 5, velocity=0.5, effort=10000.0),
-        JointSpec("gantry_z", "prismatic", "gantry_carriage", "gantry_column", axis=(0.0, 0.0, 1.0),
-                  lower=0.0, upper=big / 10, velocity=0.3, effort=10000.0),
-        JointSpec("gantry_r", "revolute", "gantry_column", "gantry_head", axis=(0.0, 0.0, 1.0),
-                  lower=R(-360.0), upper=R(360.0), velocity=R(45.0), effort=5000.0),
-        JointSpec("arm_mount", "fixed", "gantry_head", "arm_base", rpy=(math.pi, 0.0, 0.0)),
     ]
     axes = [(0, 0, 1), (0, 1, 0), (0, -1, 0), (-1, 0, 0), (0, -1, 0), (-1, 0, 0)]
     origins = [(0.0, 0.0, 0.0), (a1, 0.0, d1), (0.0, 0.0, a2), (0.0, 0.0, a3), (d4, 0.0, 0.0), (d6, 0.0, 0.0)]
@@ -114,8 +91,8 @@ def _gantry_arm_spec(name: str) -> RobotSpec:
 _ARM_LIMITS_DEG = [(-180.0, 180.0), (-100.0, 135.0), (-160.0, 165.0), (-200.0, 200.0), (-135.0, 135.0),
                    (-360.0, 360.0)]
 _ARM_SPEEDS = [120.0, 120.0, 140.0, 250.0, 250.0, 400.0]
-_GANTRY_LIMITS = [(-100000.0, 100000.0), (-20000.0, 20000.0), (0.0, 10000.0), (-360.0, 360.0)]
-_GANTRY_SPEEDS = [500.0, 500.0, 300.0, 45.0]
+_GANTRY_LIMITS = GANTRY_LIMITS
+_GANTRY_SPEEDS = GANTRY_SPEEDS
 
 
 def dsme_gantry_robot() -> RobotModel:

@@ -1,0 +1,260 @@
+"""CLI commands: ``olp controller serve dsme`` and ``olp controller send dsme``.
+
+Both live under a shared ``controller`` group with ``serve`` and ``send`` sub-groups, so
+another plugin can add ``olp controller send fanuc`` next to them: :func:`add_commands`
+reuses groups already registered on the app by name. Commands only parse arguments and
+call library functions; the module top stays light (typer only).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any, Optional
+
+import typer
+
+DEFAULT_PORT = 7531
+
+
+def group(app: typer.Typer, name: str, help: str) -> typer.Typer:
+    """The sub-app ``name`` of ``app``: the one already registered, or a new one."""
+    for info in app.registered_groups:
+        inst = info.typer_instance
+        if (info.name or (inst.info.name if inst is not None else None)) == name and inst is not None:
+            return inst
+    sub = typer.Typer(name=name, help=help, no_args_is_help=True)
+    app.add_typer(sub, name=name, help=help)
+    return sub
+
+
+def add_commands(app: typer.Typer) -> None:
+    """Add ``controller serve dsme`` and ``controller send dsme`` to ``app``."""
+    controller = group(app, "controller", "Robot controllers: emulators and program transfer.")
+    serve = group(controller, "serve", "Run a controller emulator.")
+    send = group(controller, "send", "Send written programs to a controller, run them, print the result.")
+    serve.command("dsme")(serve_dsme)
+    send.command("dsme")(send_dsme)
+
+
+def _fail(exc: Exception) -> None:
+    from olp_core.errors import OlpError
+
+    code = exc.exit_code if isinstance(exc, OlpError) else 1
+    print(f"error: {exc}", file=sys.stderr)
+    raise typer.Exit(code)
+
+
+def serve_dsme(
+    host: str = typer.Option("127.0.0.1", help="address to bind (loopback unless told otherwise)"),
+    port: int = typer.Option(DEFAULT_PORT, min=0, max=65535, help="port (0: a free one)"),
+    robots: str = typer.Option("R1", help="robot channels: NAME[:MODEL],... (model default dsme_gantry_robot)"),
+    job: Optional[Path] = typer.Option(None, help="take the robots, gantry and placement from this job's cell"),
+    block: Optional[Path] = typer.Option(None, help="block artifact JSON (artifacts/read.json) for touch sensing"),
+    deviation: Optional[str] = typer.Option(None, help="real block offset 'dx,dy,dz[,rz]' (mm, deg)"),
+    speed: float = typer.Option(1.0, min=0.0, max=1000.0, help="multiple of real time (0: as fast as possible)"),
+    max_connections: int = typer.Option(16, min=1, help="connections at once"),
+    idle_timeout: float = typer.Option(60.0, min=0.1, help="close idle connections after this many seconds"),
+) -> None:
+    """Emulate the DSME controller (hanging 6-axis robot on a 4-axis gantry) over TCP/IP."""
+    import asyncio
+
+    from olp_core.errors import OlpError, UserInputError
+
+    try:
+        mounts, gantry, placement = _cell_from_options(robots, job)
+        world = _world_from_options(block, placement, deviation)
+        from olp_dsme_controller.server import EmulatorServer, ServerLimits
+
+        limits = ServerLimits(max_connections=max_connections, idle_timeout_s=idle_timeout)
+        server = EmulatorServer(mounts, gantry=gantry, world=world, limits=limits, speed=speed)
+    except (OlpError, ValueError) as exc:
+        _fail(exc if isinstance(exc, OlpError) else UserInputError(str(exc)))
+        return
+
+    async def main() -> None:
+        h, p = await server.start(host, port)
+        names = ", ".join(f"{n} ({ch.controller.model_name})" for n, ch in server.channels.items())
+        print(f"DSME controller emulator (olp-dsme/1) listening on {h}:{p}; robots: {names}", flush=True)
+        try:
+            await server.serve_forever()
+        finally:
+            await server.stop()
+
+    try:
+        asyncio.run(main())
+    except KeyboardInterrupt:
+        print("stopped", file=sys.stderr)
+    except OSError as exc:
+        _fail(UserInputError(f"cannot listen on {host}:{port}: {exc.strerror or exc}"))
+
+
+def _cell_from_options(robots: str, job: Path | None) -> tuple[list[Any], Any, Any]:
+    from olp_core.domain.cell import Placement, RobotMount
+    from olp_core.errors import UserInputError
+
+    if job is not None:
+        from olp_core.jobs import load_job
+
+        cell = load_job(job).job.cell
+        return list(cell.robots), cell.gantry, cell.placement
+    mounts = []
+    for item in [r.strip() for r in robots.split(",") if r.strip()]:
+        name, _, model = item.partition(":")
+        try:
+            mounts.append(RobotMount(name=name, model=model or "dsme_gantry_robot", gantry=False))
+        except ValueError:
+            raise UserInputError(f"--robots: {name!r} is not a robot name (letter, then letters, digits, - or _)") \
+                from None
+    if not mounts:
+        raise UserInputError("--robots names no robot")
+    return mounts, None, Placement()
+
+
+def _world_from_options(block: Path | None, placement: Any, deviation: str | None) -> Any:
+    from olp_core.errors import UserInputError
+
+    dev = None
+    if deviation is not None:
+        from olp_dsme_controller.touch import Deviation
+
+        try:
+            dev = Deviation.parse(deviation)
+        except ValueError as exc:
+            raise UserInputError(f"--deviation: {exc}") from None
+    if block is None:
+        if dev is not None:
+            raise UserInputError("--deviation needs --block (or a client's block transfer)")
+        return None
+    from pydantic import ValidationError
+
+    from olp_core.domain import Block
+    from olp_dsme_controller.touch import block_json, block_world_from_json
+
+    try:
+        b = Block.model_validate_json(block.read_bytes())
+    except OSError as exc:
+        raise UserInputError(f"cannot read: {exc.strerror}", path=block) from None
+    except ValidationError as exc:
+        raise UserInputError(f"not a block artifact: {exc.errors()[0]['msg']}", path=block) from None
+    return block_world_from_json(block_json(b, placement, dev))
+
+
+def send_dsme(
+    program_dir: Path = typer.Argument(..., help="folder with written DSME programs (.job or .pgm/.rpy/.rule)"),
+    host: str = typer.Option("127.0.0.1", help="controller address"),
+    port: Optional[int] = typer.Option(None, min=1, max=65535, help=f"controller port (default {DEFAULT_PORT})"),
+    robot: Optional[str] = typer.Option(None, help="robot channel for programs without a .job naming one"),
+    embedded: bool = typer.Option(False, help="start an emulator in this process instead of connecting"),
+    speed: float = typer.Option(0.0, min=0.0, max=1000.0, help="multiple of real time (0: as fast as possible)"),
+    timeout: float = typer.Option(10.0, min=0.1, help="reply timeout, s"),
+    as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
+) -> None:
+    """Send programs already written to a DSME controller, run them, print cycle time, lines, errors."""
+    from olp_core.errors import OlpError
+
+    try:
+        result = send_programs(program_dir, host=host, port=port or DEFAULT_PORT, robot=robot, embedded=embedded,
+                               speed=speed, timeout_s=timeout)
+    except OlpError as exc:
+        _fail(exc)
+        return
+    if as_json:
+        print(json.dumps(result, indent=2))
+    else:
+        from rich.console import Console
+        from rich.table import Table
+
+        t = Table(title=f"DSME controller {result['endpoint']}")
+        for col in ("robot", "program", "state", "cycle_time_s", "lines", "errors"):
+            t.add_column(col)
+        for r in result["robots"]:
+            t.add_row(r["robot"], r["program"], r["state"],
+                      "" if r["cycle_time_s"] is None else f"{r['cycle_time_s']:.2f}",
+                      "" if r["lines_executed"] is None else str(r["lines_executed"]), "; ".join(r["errors"]))
+        Console().print(t)
+    if any(r["errors"] for r in result["robots"]):
+        raise typer.Exit(1)
+
+
+def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, dict[str, bytes]]]:
+    """(robot, program name, parts) for every program of ``folder``.
+
+    A ``<name>.job`` names its robot and carries the three sections with the welding
+    conditions; a bare ``<name>.pgm`` with its ``.rpy`` and ``.rule`` goes to ``robot``
+    (``R1`` when not given).
+    """
+    from olp_core.errors import UserInputError
+    from olp_dsme_controller.program import read_job_program, standard_program_texts
+
+    if not folder.is_dir():
+        raise UserInputError("not a folder", path=folder)
+    out = []
+    seen: set[str] = set()
+    for job in sorted(folder.glob("*.job")):
+        jp = read_job_program(job)
+        texts = standard_program_texts(jp.standard)
+        out.append((robot or jp.robot, jp.standard.name, {k: texts[k].encode("utf-8") for k in ("pgm", "rpy", "rule")}))
+        seen.add(jp.standard.name)
+    for pgm in sorted(folder.glob("*.pgm")):
+        name = pgm.stem
+        if name in seen:
+            continue
+        parts = {}
+        for ext in ("pgm", "rpy", "rule"):
+            p = folder / f"{name}.{ext}"
+            try:
+                parts[ext] = p.read_bytes()
+            except OSError:
+                raise UserInputError(f"{name}.pgm has no {name}.{ext} beside it", path=p) from None
+        out.append((robot or "R1", name, parts))
+    if not out:
+        raise UserInputError("no DSME programs (.job or .pgm) in this folder", path=folder)
+    robots = [r for r, _, _ in out]
+    dup = sorted({r for r in robots if robots.count(r) > 1})
+    if dup:
+        raise UserInputError(f"several programs for robot {', '.join(dup)}; one program per robot", path=folder)
+    return out
+
+
+def send_programs(folder: Path, *, host: str = "127.0.0.1", port: int = DEFAULT_PORT, robot: str | None = None,
+                  embedded: bool = False, speed: float = 0.0, timeout_s: float = 10.0,
+                  run_timeout_s: float = 3600.0) -> dict[str, Any]:
+    """Send, start and wait for every program of ``folder``; the per-robot result."""
+    from olp_dsme_controller.client import ControllerReplyError, DsmeClient
+
+    programs = programs_in_folder(folder, robot)
+    emulator = None
+    if embedded:
+        from olp_core.domain.cell import RobotMount
+        from olp_dsme_controller.server import BackgroundEmulator
+
+        emulator = BackgroundEmulator([RobotMount(name=r, model="dsme_gantry_robot") for r, _, _ in programs],
+                                      speed=speed).start()
+        host, port = emulator.host, emulator.port
+    results = []
+    try:
+        with DsmeClient(host, port, timeout_s=timeout_s) as c:
+            started = []
+            for r, name, parts in programs:
+                res = {"robot": r, "program": name, "state": "refused", "cycle_time_s": None,
+                       "lines_executed": None, "errors": []}
+                results.append(res)
+                try:
+                    c.load_program(r, name, parts)
+                    c.start(r, speed=speed)
+                    started.append(res)
+                except ControllerReplyError as exc:
+                    res["errors"].append(str(exc))
+            for res in started:
+                st = c.wait_done(res["robot"], timeout_s=run_timeout_s)
+                res.update(state=st["state"], cycle_time_s=st.get("cycle_time_s"),
+                           lines_executed=st.get("lines_executed"))
+                if st.get("error"):
+                    e = st["error"]
+                    res["errors"].append(f"{e.get('file')}:{e.get('line')}: {e.get('message')}")
+    finally:
+        if emulator is not None:
+            emulator.stop()
+    return {"endpoint": f"{host}:{port}", "robots": results}

@@ -1,0 +1,226 @@
+"""The ``link`` stage for DSME controllers: transfer, run, collect the trace.
+
+For every robot's written program (``ProgramSet.written``) it sends the job program —
+the ``.pgm``/``.rpy``/``.rule`` triple with the welding conditions filled in from the
+``.job`` file when the writer wrote one — to the robot's channel of a DSME controller
+over TCP/IP (``olp-dsme/1``), starts all robots, waits for them, and fetches each
+execution trace. The trace is written as a :class:`~olp_core.motion.trajectory.Trajectory`
+JSON to ``link/<robot>.trace.json``; its duration is the robot's ``cycle_time_s``.
+
+Without ``host``/``port`` in the options the stage starts an emulator itself on a free
+loopback port (a background thread with its own event loop), with the job's cell, and
+stops it afterwards, so a job always ends with a real execution over sockets. Before
+the programs, the block geometry (``ctx.state.block``, {O}, mm) and the cell's placement
+are sent in a ``block`` transfer, so touch sensing finds the plates; ``deviation``
+injects a real block offset (emulator only).
+
+The module top stays light (no numpy): the plugin imports it when it registers.
+"""
+
+from __future__ import annotations
+
+from pathlib import PurePosixPath
+from typing import TYPE_CHECKING, Any, Literal
+
+from pydantic import Field
+
+from olp_core.stages import ControllerLink, Options
+
+if TYPE_CHECKING:
+    from olp_core.context import StageContext
+    from olp_core.domain import ProgramSet, WrittenProgram
+    from olp_core.stages import LinkReport, RobotRun
+
+
+class DsmeControllerLink(ControllerLink):
+    """Sends DSME job programs to the controller (or an embedded emulator) over TCP/IP and runs them."""
+
+    class Options(Options):
+        host: str | None = Field(None, description="controller address; none: start an embedded emulator")
+        port: int | None = Field(None, ge=1, le=65535, description="controller port (default 7531 with a host)")
+        timeout_s: float = Field(30.0, gt=0, description="timeout of each reply, s")
+        connect_attempts: int = Field(6, ge=1, le=100, description="connection attempts before giving up")
+        backoff_s: float = Field(0.2, gt=0, description="first wait between attempts (doubles), s")
+        run_timeout_s: float = Field(3600.0, gt=0, description="longest a program may run, s")
+        speed: float = Field(0.0, ge=0, le=1000,
+                             description="execution speed as a multiple of real time; 0: as fast as possible")
+        send_block: bool = Field(True, description="send the block geometry for touch sensing")
+        deviation: tuple[float, float, float, float] | None = Field(
+            None, description="inject a real block offset dx, dy, dz (mm), rz (deg) (emulator only)")
+        collision: Literal["stop", "report", "off"] = Field(
+            "report", description="embedded emulator: a collision stops the program, is reported, or is not checked")
+        prefer_job_program: bool = Field(True, description="send the job program (ARCON with values) when written")
+
+    def send(self, programs: "ProgramSet", ctx: "StageContext") -> "LinkReport":
+        from olp_core.errors import ControllerError, UserInputError
+        from olp_core.stages import LinkReport
+        from olp_dsme_controller.client import DEFAULT_PORT, DsmeClient
+
+        o = self.options
+        if not programs.written:
+            return LinkReport(link="dsme", endpoint="", robots=[])
+        parts_by_robot = {w.robot: (w, program_parts_from_files(w, ctx, prefer_job=o.prefer_job_program))
+                          for w in programs.written}
+        for robot in parts_by_robot:
+            try:
+                ctx.cell.robot(robot)
+            except KeyError:
+                raise UserInputError(f"program for robot {robot!r}, which the cell lacks") from None
+        emulator = None
+        host, port = o.host, o.port
+        if host is None and port is None:
+            emulator = self._start_emulator(ctx)
+            host, port = emulator.host, emulator.port
+        host = host or "127.0.0.1"
+        port = port or DEFAULT_PORT
+        endpoint = f"{host}:{port}"
+        ctx.progress(f"link: controller at {endpoint}{' (embedded emulator)' if emulator else ''}")
+        try:
+            with DsmeClient(host, port, timeout_s=o.timeout_s, connect_attempts=o.connect_attempts,
+                            backoff_s=o.backoff_s) as client:
+                block_info = self._send_block(client, ctx)
+                runs = self._run_all(client, parts_by_robot, ctx)
+        except ControllerError:
+            raise
+        finally:
+            if emulator is not None:
+                emulator.stop()
+        extra: dict[str, Any] = {"embedded_emulator": emulator is not None}
+        if block_info is not None:
+            extra["block"] = block_info
+        if o.deviation is not None:
+            extra["injected_deviation"] = dict(zip(("x_mm", "y_mm", "z_mm", "rz_deg"), o.deviation))
+        return LinkReport(link="dsme", endpoint=endpoint, robots=runs, extra=extra)
+
+    # ------------------------------------------------------------------------------
+    def _start_emulator(self, ctx: "StageContext") -> Any:
+        from olp_dsme_controller.interpreter import RobotController
+        from olp_dsme_controller.server import BackgroundEmulator
+
+        o = self.options
+
+        def factory(mount: Any, gantry: Any) -> RobotController:
+            return RobotController(mount.name, ctx.robot_model(mount.model), mount, gantry, collision=o.collision)
+
+        return BackgroundEmulator(list(ctx.cell.robots), gantry=ctx.cell.gantry, speed=o.speed,
+                                  controller_factory=factory).start()
+
+    def _send_block(self, client: Any, ctx: "StageContext") -> dict[str, Any] | None:
+        from olp_dsme_controller.touch import Deviation, block_json
+
+        o = self.options
+        block = ctx.state.block
+        if not o.send_block or block is None or not block.geometry.meshes:
+            if o.deviation is not None:
+                ctx.warn("link: a deviation was given but no block geometry was sent")
+            return None
+        dev = Deviation(*o.deviation) if o.deviation is not None else None
+        reply = client.load_block(block.name[:64] or "block", block_json(block, ctx.cell.placement, dev))
+        return {"name": reply["name"], "meshes": reply["meshes"], "triangles": reply["triangles"],
+                "sha256": reply["sha256"]}
+
+    def _run_all(self, client: Any, parts_by_robot: dict[str, tuple["WrittenProgram", dict[str, bytes]]],
+                 ctx: "StageContext") -> list["RobotRun"]:
+        from olp_core.stages import RobotRun
+        from olp_dsme_controller.client import ControllerReplyError
+
+        o = self.options
+        runs: dict[str, RobotRun] = {}
+        started = []
+        for robot, (written, parts) in parts_by_robot.items():
+            run = RobotRun(robot=robot, program=written.name)
+            runs[robot] = run
+            try:
+                loaded = client.load_program(robot, written.name, parts)
+                run.transferred = True
+                run.extra["sha256"] = loaded["sha256"]
+                run.extra["lines"] = loaded["lines"]
+                client.start(robot, speed=o.speed)
+                started.append(robot)
+            except ControllerReplyError as exc:
+                run.errors.append(str(exc))
+                ctx.warn(f"link: robot {robot}: {exc}")
+        for robot in started:
+            run = runs[robot]
+            status = client.wait_done(robot, timeout_s=o.run_timeout_s)
+            trace = client.trace(robot)
+            run.executed = status["state"] == "done"
+            run.lines_executed = status.get("lines_executed")
+            run.cycle_time_s = status.get("cycle_time_s")
+            if status.get("error"):
+                err = status["error"]
+                where = f"{err.get('file')}:{err.get('line')}: " if err.get("file") else ""
+                run.errors.append(f"{where}{err.get('message')} ({err.get('code')})")
+                ctx.warn(f"link: robot {robot}: {run.errors[-1]}")
+            run.trace_file = write_trace(trace, ctx)
+            report = status.get("report") or {}
+            run.extra.update({"state": status["state"], "samples": len(trace["positions"]),
+                              "arc_time_s": report.get("arc_time_s"), "touches": report.get("touches", []),
+                              "registers": report.get("registers", {}),
+                              "collisions": report.get("collisions", [])})
+            if report.get("collisions"):
+                first = report["collisions"][0]
+                ctx.warn(f"link: robot {robot}: {len(report['collisions'])} program line(s) with collisions, "
+                         f"first at {written_name(parts_by_robot, robot)}.pgm:{first['line']}: {first['detail']}")
+        return [runs[r] for r in parts_by_robot]
+
+
+def written_name(parts_by_robot: dict[str, Any], robot: str) -> str:
+    return parts_by_robot[robot][0].name
+
+
+def program_parts_from_files(written: "WrittenProgram", ctx: "StageContext", *,
+                             prefer_job: bool = True) -> dict[str, bytes]:
+    """The ``pgm``/``rpy``/``rule`` bytes to send for one written program.
+
+    With ``prefer_job`` and a ``.job`` file among ``written.files``, the three sections of
+    the job program (its ``ARCON`` lines carry the welding-condition values) are sent;
+    otherwise the standard program's files.
+
+    Raises
+    ------
+    UserInputError
+        When a part is missing or a file cannot be read.
+    """
+    from olp_core.errors import UserInputError
+    from olp_core.naming import safe_join
+
+    by_ext: dict[str, str] = {}
+    for f in written.files:
+        ext = PurePosixPath(f).suffix.lstrip(".").lower()
+        by_ext.setdefault(ext, f)
+
+    def read(rel: str) -> bytes:
+        path = safe_join(ctx.out_dir, rel)
+        try:
+            return path.read_bytes()
+        except OSError as exc:
+            raise UserInputError(f"cannot read program file: {exc.strerror}", path=path) from None
+
+    if prefer_job and "job" in by_ext:
+        from olp_dsme_controller.program import parse_job, standard_program_texts
+
+        rel = by_ext["job"]
+        job = parse_job(read(rel).decode("utf-8"), rel)
+        texts = standard_program_texts(job.standard)
+        return {k: texts[k].encode("utf-8") for k in ("pgm", "rpy", "rule")}
+    missing = [e for e in ("pgm", "rpy", "rule") if e not in by_ext]
+    if missing:
+        raise UserInputError(f"program {written.name!r} of robot {written.robot}: no "
+                             f"{', '.join('.' + m for m in missing)} file among {', '.join(written.files)}")
+    return {e: read(by_ext[e]) for e in ("pgm", "rpy", "rule")}
+
+
+def write_trace(trace: dict[str, Any], ctx: "StageContext") -> str:
+    """Write a fetched trace as a Trajectory JSON to ``link/<robot>.trace.json``; the
+    path relative to the output folder."""
+    from olp_core.motion.trajectory import Trajectory
+    from olp_core.naming import safe_filename
+
+    traj = Trajectory(robot=trace["robot"], model=trace["model"], dt_s=trace["dt_s"],
+                      joint_names=list(trace["joint_names"]), positions=[[round(v, 6) for v in row]
+                                                                        for row in trace["positions"]],
+                      arc_on=list(trace["arc_on"]), line=list(trace["line"]))
+    path = ctx.output_path("link", f"{safe_filename(trace['robot'])}.trace.json")
+    path.write_text(traj.model_dump_json(), encoding="utf-8")
+    return ctx.relative(path)
