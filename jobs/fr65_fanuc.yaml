@@ -1,21 +1,28 @@
-# FR65-74 (seed 1's FR65-74sl) welded by FANUC ArcMate 100iB / M-6iB arms: the same block,
-# the same read → classify → sequence (GA) → write pipeline as jobs/fr65.yaml; only the cell
-# (robots) and the writer (fanuc: ArcTool .LS) differ — a job switches robot brand by
-# configuration alone. Four floor-standing arms in the block's centre aisle (y = 0),
-# each owning an 1800 mm zone along X. An M-6iB reaches ~1.4 m (plus the torch): seams
-# beyond that are written with a warning and reported by the writer.
+# FR65-74 (seed 1's FR65-74sl) welded by FANUC M-6iB / ArcMate 100iB arms hanging from the
+# four-axis gantry, as in seed 1's cell: the same block, the same read → classify →
+# sequence (GA) → write pipeline as jobs/fr65.yaml; only the robot model
+# (fanuc_m6ib_gantry) and the writer (fanuc: ArcTool .LS) differ — a job switches robot
+# brand by configuration alone. Three robots, each with its own zone along X (as in
+# jobs/fr65.yaml); the controller drives each robot's gantry axes as motion group 2
+# (GP2 in /POS, DEFAULT_GROUP 1,1,*,*,*). The M-6iB reaches ~1.4 m (the DSME arm 1.6 m):
+# the gantry's Z stroke goes down to 1000 mm so the arm reaches the scallops at the
+# bottom plate (z = 0) and their retreats below it.
 # Lengths in mm, angles in degrees. Paths are relative to this file.
 name: fr65_fanuc
-description: Hull subassembly FR65-74 welded by four FANUC M-6iB arms, ArcTool .LS programs
+description: Hull subassembly FR65-74, three FANUC M-6iB arms on a gantry, ArcTool .LS programs
 seed: 65
 cell:
   placement: {x_mm: 1000.0, y_mm: -1500.0, z_mm: 0.0, rz_deg: 0.0}
+  gantry:
+    model: dsme-gantry
+    span_x_mm: [0.0, 9500.0]
+    span_y_mm: [-2500.0, 2500.0]
+    span_z_mm: [1000.0, 3500.0]
+    rotation_deg: [-180.0, 180.0]
   robots:
-    # base = FANUC world frame: on the J1 axis at J2 height, 450 mm above the floor
-    - {name: R1, model: fanuc_m6ib, base: [1900.0, 0.0, 450.0, 0.0], zone: {x_min_mm: 1000.0, x_max_mm: 2800.0}}
-    - {name: R2, model: fanuc_m6ib, base: [3700.0, 0.0, 450.0, 0.0], zone: {x_min_mm: 2800.0, x_max_mm: 4600.0}}
-    - {name: R3, model: fanuc_m6ib, base: [5500.0, 0.0, 450.0, 0.0], zone: {x_min_mm: 4600.0, x_max_mm: 6400.0}}
-    - {name: R4, model: fanuc_m6ib, base: [7300.0, 0.0, 450.0, 0.0], zone: {x_min_mm: 6400.0, x_max_mm: 8200.0}}
+    - {name: R1, model: fanuc_m6ib_gantry, gantry: true, zone: {x_min_mm: 0.0, x_max_mm: 3400.0}}
+    - {name: R2, model: fanuc_m6ib_gantry, gantry: true, zone: {x_min_mm: 3400.0, x_max_mm: 5800.0}}
+    - {name: R3, model: fanuc_m6ib_gantry, gantry: true, zone: {x_min_mm: 5800.0, x_max_mm: 9500.0}}
 stages:
   - stage: read
     use: tribon

@@ -6,11 +6,16 @@
   the exact limit is not published, digest §1.1);
 - **positions used but not defined** in /POS (the pendant cannot run to them), positions
   defined twice (caught by the parser), positions defined but never used (a warning);
-- **motion groups**: each position's groups must be active in ``DEFAULT_GROUP``;
+- **motion groups**: each position's groups must be active in ``DEFAULT_GROUP``, and
+  each position carries data for every active group (digest §1.7); with a robot model,
+  group 1 is the arm (its last six joints) and group 2 its gantry axes (the joints before
+  them), which must be active and written in joint form;
 - **frames**: ``UFRAME_NUM`` 0..9 and ``UTOOL_NUM`` 1..10 (``UTOOL_NUM=11`` is refused
   with ASBN-092, digest §1.6);
-- **joint values** of joint-form positions of group 1 inside the robot model's limits
-  (degrees, FANUC convention: J3 against the horizontal);
+- **joint values** of joint-form positions inside the robot model's limits, per group:
+  group 1 in degrees (FANUC convention: J3 against the horizontal), group 2 in mm for the
+  linear gantry axes and degrees for the rotary one (units checked too); the writer
+  passes the gantry's limits narrowed to the cell's travel (``cell.gantry``);
 - **welding**: every ``Arc Start`` closed by an ``Arc End`` (a warning otherwise).
 
 Each problem is a :class:`LsProblem` with the file line (and column) it concerns.
@@ -28,6 +33,9 @@ from olp_fanuc.ls_format import POSITION_REF
 if TYPE_CHECKING:
     from olp_core.robots import RobotModel
     from olp_fanuc.ls_parser import ParsedLs
+
+GROUP_ROLE = {1: "the arm", 2: "the gantry axes"}
+"""What each motion group of an olp robot model drives."""
 
 NAME_RULE = re.compile(r"^[A-Z][A-Z0-9_]*$")
 DEFAULT_MAX_NAME_LENGTH = 36
@@ -58,16 +66,37 @@ def program_name_problems(name: str, max_name_length: int = DEFAULT_MAX_NAME_LEN
     return out
 
 
+def motion_groups(robot: "RobotModel") -> dict[int, list[int]]:
+    """Joint indices (controller order) of each motion group of ``robot``: group 1 the arm
+    (its last six joints), group 2 the axes before them (a gantry), when there are any."""
+    n = robot.dof
+    off = n - 6 if n > 6 else 0
+    return {1: list(range(off, n)), 2: list(range(off))} if off else {1: list(range(n))}
+
+
+def joint_kinds(robot: "RobotModel") -> list[str]:
+    """URDF type (``revolute``, ``prismatic``, ...) of each of the model's joints, in
+    controller order (read from the URDF text with the standard library)."""
+    import xml.etree.ElementTree as ET
+
+    types = {j.get("name"): j.get("type") for j in ET.fromstring(robot.urdf).iter("joint")}
+    return [types.get(name, "revolute") or "revolute" for name in robot.joint_names]
+
+
 def check_program(parsed: "ParsedLs", robot: "RobotModel | None" = None, *,
-                  max_name_length: int = DEFAULT_MAX_NAME_LENGTH) -> list[LsProblem]:
+                  max_name_length: int = DEFAULT_MAX_NAME_LENGTH,
+                  limits: tuple[list[float], list[float]] | None = None) -> list[LsProblem]:
     """Every problem of a parsed program, in file order.
 
     Parameters
     ----------
     parsed : the result of :func:`olp_fanuc.ls_parser.parse_ls`.
-    robot : the robot model whose joint limits (deg, controller convention) apply to group 1;
-        ``None`` skips the limit check.
+    robot : the robot model whose motion groups and joint limits (deg, mm for linear
+        axes; controller convention) apply: group 1 = the arm, group 2 = its gantry axes
+        (:func:`motion_groups`); ``None`` skips the robot's checks.
     max_name_length : longest allowed program name.
+    limits : (lower, upper) per joint of ``robot`` (controller order), in place of the
+        model's own: e.g. the gantry axes narrowed to the cell's travel.
     """
     prog = parsed.program
     out: list[LsProblem] = []
@@ -100,26 +129,61 @@ def check_program(parsed: "ParsedLs", robot: "RobotModel | None" = None, *,
         out.append(LsProblem("warning", "arc", f"Arc Start on line {arc_open} is never followed by Arc End",
                              parsed.mn_line[arc_open - 1]))
     active = set(prog.attr.active_groups())
+    groups = motion_groups(robot) if robot is not None else {}
+    kinds = joint_kinds(robot) if robot is not None else []
+    lower = list(limits[0]) if limits is not None else (list(robot.lower_deg) if robot is not None else [])
+    upper = list(limits[1]) if limits is not None else (list(robot.upper_deg) if robot is not None else [])
+    for k in sorted(groups):
+        if k not in active:
+            out.append(LsProblem("error", "group", f"robot model {robot.name!r} drives {GROUP_ROLE[k]} as motion "
+                                 f"group {k}, which DEFAULT_GROUP = {prog.attr.default_group} does not activate",
+                                 parsed.attr_line))
     for p in prog.positions:
         line = parsed.pos_line.get(p.number)
         if p.number not in used:
             out.append(LsProblem("warning", "unused-position", f"P[{p.number}] is defined but never used", line))
+        have = {g.group for g in p.groups}
+        for k in sorted(active - have):
+            out.append(LsProblem("error", "group-missing", f"P[{p.number}] has no GP{k} data, but DEFAULT_GROUP = "
+                                 f"{prog.attr.default_group} activates group {k}", line))
         for g in p.groups:
             if g.group not in active:
                 out.append(LsProblem("error", "group", f"P[{p.number}] has data for GP{g.group}, which "
                                      f"DEFAULT_GROUP = {prog.attr.default_group} does not activate", line))
-            if robot is not None and g.group == 1 and g.joints is not None:
-                if len(g.joints) != robot.dof:
-                    out.append(LsProblem("error", "joint-count", f"P[{p.number}] has {len(g.joints)} joint values, "
-                                         f"robot model {robot.name!r} has {robot.dof} joints", line))
+            if robot is None:
+                continue
+            if g.group not in groups:
+                out.append(LsProblem("error", "group", f"P[{p.number}] has data for GP{g.group}; robot model "
+                                     f"{robot.name!r} has motion group(s) "
+                                     + ", ".join(f"{k} ({GROUP_ROLE[k]})" for k in sorted(groups)), line))
+                continue
+            idx = groups[g.group]
+            if g.joints is None:
+                if g.group != 1:
+                    out.append(LsProblem("error", "joint-form", f"P[{p.number}] GP{g.group} holds "
+                                         f"{GROUP_ROLE[g.group]} of {robot.name}: joint values expected, "
+                                         "not X, Y, Z, W, P, R", line))
+                continue
+            if len(g.joints) != len(idx):
+                out.append(LsProblem("error", "joint-count", f"P[{p.number}] GP{g.group} has {len(g.joints)} joint "
+                                     f"values, {GROUP_ROLE[g.group]} of robot model {robot.name!r} has {len(idx)}",
+                                     line))
+                continue
+            prefix = f"P[{p.number}]" + ("" if g.group == 1 else f" GP{g.group}")
+            for j, (v, unit) in enumerate(zip(g.joints, g.joint_units or [])):
+                jj = idx[j]
+                ln, col = parsed.joint_where.get((p.number, g.group, j), (line, None))
+                want = "mm" if kinds[jj] == "prismatic" else "deg"
+                if unit != want:
+                    out.append(LsProblem("error", "joint-unit", f"{prefix} J{j + 1} ({robot.joint_names[jj]}) is "
+                                         f"in {want}, not {unit}", ln, col))
                     continue
-                for j, v in enumerate(g.joints):
-                    lo, hi = robot.lower_deg[j], robot.upper_deg[j]
-                    if not lo - 1e-9 <= v <= hi + 1e-9:
-                        ln, col = parsed.joint_where.get((p.number, 1, j), (line, None))
-                        out.append(LsProblem("error", "joint-limit",
-                                             f"P[{p.number}] J{j + 1} = {v:.3f} deg is outside the limits "
-                                             f"[{lo:g}, {hi:g}] of {robot.name}", ln, col))
+                lo, hi = lower[jj], upper[jj]
+                if not lo - 1e-9 <= v <= hi + 1e-9:
+                    extra = "" if g.group == 1 else f" ({robot.joint_names[jj]})"
+                    out.append(LsProblem("error", "joint-limit",
+                                         f"{prefix} J{j + 1}{extra} = {v:.3f} {unit} is outside the limits "
+                                         f"[{lo:g}, {hi:g}] of {robot.name}", ln, col))
     out.sort(key=lambda q: (q.line or 0, q.column or 0))
     return out
 

@@ -44,24 +44,32 @@ def _fail(exc: Exception) -> None:
 
 def check_ls(
     files: List[Path] = typer.Argument(..., help=".LS files to check"),
-    model: Optional[str] = typer.Option("fanuc_m6ib", help="robot model for the joint limits ('' to skip)"),
+    model: Optional[str] = typer.Option("fanuc_m6ib", help="robot model for the motion groups and joint limits "
+                                        "(fanuc_m6ib_gantry for programs with GP2; '' to skip)"),
     max_name_length: int = typer.Option(36, min=1, max=36, help="longest program name the controller takes"),
+    job: Optional[Path] = typer.Option(None, help="job file whose cell.gantry narrows the gantry axes' limits"),
 ) -> None:
-    """Parse .LS files and run the controller's checks (names, positions, joint limits)."""
+    """Parse .LS files and run the controller's checks (names, positions, groups, joint limits)."""
     from olp_core.errors import OlpError
     from olp_fanuc.checks import check_program
     from olp_fanuc.ls_parser import read_ls
 
     try:
         robot = None
+        limits = None
         if model:
             from olp_core.plugins import load_plugins
 
             robot = load_plugins(strict=False).registry.get("robot_model", model).impl()
+            if job is not None:
+                from olp_core.jobs import load_job
+                from olp_fanuc.writer import controller_limits
+
+                limits = controller_limits(robot, load_job(job).job.cell)
         errors = 0
         for f in files:
             parsed = read_ls(f)
-            problems = check_program(parsed, robot, max_name_length=max_name_length)
+            problems = check_program(parsed, robot, max_name_length=max_name_length, limits=limits)
             for q in problems:
                 print(q.format(str(f)), file=sys.stderr if q.severity == "error" else sys.stdout)
             errors += sum(q.severity == "error" for q in problems)

@@ -1,4 +1,5 @@
-"""FANUC robot models: the ArcMate 100iB / M-6iB (and its short-arm /6S variant).
+"""FANUC robot models: the ArcMate 100iB / M-6iB (and its short-arm /6S variant), and
+the M-6iB hanging from seed 1's four-axis gantry (``fanuc_m6ib_gantry``).
 
 Dimensions (mm) from the ROS-Industrial ``fanuc_m6ib_support`` package, as collected in
 the project's FANUC digest §4.1; joint ranges and speeds from §4.2 (FANUC manual
@@ -21,14 +22,25 @@ B-81545EN/01 via that package). Everything else is this module's documented choi
   elbow 14, forearm 12, wrist 6, flange 1, torch 3; solids are boxes and cylinders that
   bound the links (visual = collision).
 
+**On the gantry** (``fanuc_m6ib_gantry``): the same arm (:data:`M6IB`), its base frame
+renamed ``arm_base`` and hung :data:`HANGING_DROP_M` below the gantry head's mount point,
+z down (:func:`olp_core.kinematics.gantry_urdf.arm_under_gantry`: the gantry of
+``dsme_gantry_robot``). Joints ``gantry_x``, ``gantry_y``, ``gantry_z`` (mm), ``gantry_r``
+(deg), then J1…J6 in the FANUC convention; home: gantry (0, 0, 2500 mm, 0°), arm
+(0, 0, 0, 0, 90, 0) — J5 = +90 points the hanging arm's torch down. A FANUC controller
+drives the gantry as motion group 2 (see :mod:`olp_fanuc.writer`).
+
 Imports are pure Python: this module is imported when plugins load.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Callable
 
+from olp_core.kinematics.gantry_urdf import (GANTRY_ACCEL_TIME_S, GANTRY_HOME, GANTRY_JOINTS, GANTRY_LIMITS,
+                                             GANTRY_SPEEDS, arm_under_gantry)
 from olp_core.kinematics.urdf import Box, Cylinder, JointSpec, LinkSpec, RobotSpec, cylinder_between, urdf_from_spec
 from olp_core.robots import RobotModel
 
@@ -39,6 +51,11 @@ TCP_22DEG_TORCH = (-65.0, 0.0, 420.0, 0.0, -22.0, 0.0)
 
 ACCEL_TIME_S = 0.4
 """Assumed time for each joint to reach its top speed, s (accelerations = speed / this)."""
+
+ARM_JOINTS = tuple(f"joint_{i}" for i in range(1, 7))
+
+HOME_FLOOR_DEG = (0.0, 0.0, 0.0, 0.0, -90.0, 0.0)
+"""Home of a floor arm (FANUC convention): torch pointing down in front of the robot."""
 
 
 def _m6ib_spec(name: str, upper_arm_m: float, forearm_m: float, tcp: tuple[float, ...],
@@ -81,25 +98,49 @@ def _m6ib_spec(name: str, upper_arm_m: float, forearm_m: float, tcp: tuple[float
     return RobotSpec(name, links, joints, {"yellow": (0.95, 0.78, 0.05, 1.0), "dark": (0.2, 0.2, 0.22, 1.0)})
 
 
+@dataclass(frozen=True)
+class M6ibArm:
+    """Dimensions (m) and ranges (deg, FANUC convention) of an M-6iB-type arm (digest §4)."""
+
+    upper_arm_m: float
+    forearm_m: float
+    lower_deg: tuple[float, ...]
+    upper_deg: tuple[float, ...]
+    speeds_deg_s: tuple[float, ...]
+
+    def limits_urdf(self) -> list[tuple[float, float]]:
+        """URDF joint ranges (deg): joint_3 = J3_fanuc + J2, its range the sum of both ranges."""
+        lim = [(lo, hi) for lo, hi in zip(self.lower_deg, self.upper_deg)]
+        lim[2] = (self.lower_deg[2] + self.lower_deg[1], self.upper_deg[2] + self.upper_deg[1])
+        return lim
+
+    def spec(self, name: str, tcp: tuple[float, ...] = TCP_22DEG_TORCH) -> RobotSpec:
+        """The arm's URDF spec (root ``base_link`` = FANUC's world frame)."""
+        return _m6ib_spec(name, self.upper_arm_m, self.forearm_m, tcp, self.limits_urdf(), list(self.speeds_deg_s))
+
+
+M6IB = M6ibArm(0.600, 0.615, (-170.0, -90.0, -170.0, -190.0, -140.0, -360.0),
+               (170.0, 160.0, 170.0, 190.0, 140.0, 360.0), (150.0, 160.0, 170.0, 400.0, 400.0, 520.0))
+"""The standard M-6iB / ArcMate 100iB arm."""
+
+M6IB_6S = M6ibArm(0.360, 0.430, (-170.0, -90.0, -155.0, -190.0, -140.0, -360.0),
+                  (170.0, 160.0, 155.0, 190.0, 140.0, 360.0), (200.0, 200.0, 260.0, 400.0, 400.0, 720.0))
+"""The short-arm M-6iB/6S."""
+
+
 def _m6ib(name: str, description: str, *, short_arm: bool = False) -> RobotModel:
-    upper, fore = (0.360, 0.430) if short_arm else (0.600, 0.615)
-    lower_deg = [-170.0, -90.0, -155.0 if short_arm else -170.0, -190.0, -140.0, -360.0]
-    upper_deg = [170.0, 160.0, 155.0 if short_arm else 170.0, 190.0, 140.0, 360.0]
-    speeds = [200.0, 200.0, 260.0, 400.0, 400.0, 720.0] if short_arm else [150.0, 160.0, 170.0, 400.0, 400.0, 520.0]
-    # URDF joint_3 = J3_fanuc + J2: its range is the sum of both ranges
-    limits_urdf = [(lo, hi) for lo, hi in zip(lower_deg, upper_deg)]
-    limits_urdf[2] = (lower_deg[2] + lower_deg[1], upper_deg[2] + upper_deg[1])
-    spec = _m6ib_spec(name, upper, fore, TCP_22DEG_TORCH, limits_urdf, speeds)
+    arm = M6IB_6S if short_arm else M6IB
+    speeds = list(arm.speeds_deg_s)
     return RobotModel(
         name=name,
         description=description,
-        urdf=urdf_from_spec(spec),
-        joint_names=[f"joint_{i}" for i in range(1, 7)],
-        lower_deg=lower_deg,
-        upper_deg=upper_deg,
+        urdf=urdf_from_spec(arm.spec(name)),
+        joint_names=list(ARM_JOINTS),
+        lower_deg=list(arm.lower_deg),
+        upper_deg=list(arm.upper_deg),
         max_speed_deg_s=speeds,
         max_accel_deg_s2=[round(v / ACCEL_TIME_S, 6) for v in speeds],
-        home_deg=[0.0, 0.0, 0.0, 0.0, -90.0, 0.0],
+        home_deg=list(HOME_FLOOR_DEG),
         base_link="base_link",
         flange_link="flange",
         tcp=TCP_22DEG_TORCH,
@@ -124,9 +165,54 @@ def fanuc_m6ib_6s() -> RobotModel:
     return _m6ib("fanuc_m6ib_6s", "FANUC M-6iB/6S short arm, reach 951 mm, 22 deg torch", short_arm=True)
 
 
+HANGING_DROP_M = 0.450
+"""Mount point (the robot's foot on the gantry head) to the arm's base frame (J2 height), m."""
+
+HOME_HANGING_DEG = (0.0, 0.0, 0.0, 0.0, 90.0, 0.0)
+"""Home of the hanging arm (FANUC convention): J5 = +90 turns the torch down, the arm's
+frame being upside down."""
+
+
+def fanuc_m6ib_gantry() -> RobotModel:
+    """The M-6iB hanging from the four-axis gantry of seed 1's cell (see the module
+    docstring): joints ``gantry_x``, ``gantry_y``, ``gantry_z`` (mm), ``gantry_r`` (deg),
+    then ``joint_1`` … ``joint_6`` (deg, FANUC convention)."""
+    name = "fanuc_m6ib_gantry"
+    arm = M6IB
+    spec = arm_under_gantry(name, arm.spec(name), drop_m=HANGING_DROP_M)
+    gantry_accel = [round(v / GANTRY_ACCEL_TIME_S, 6) for v in GANTRY_SPEEDS]
+    arm_accel = [round(v / ACCEL_TIME_S, 6) for v in arm.speeds_deg_s]
+    return RobotModel(
+        name=name,
+        description="FANUC M-6iB hanging from a 4-axis gantry (X, Y, Z, rotation), reach 1373 mm, 22 deg torch",
+        urdf=urdf_from_spec(spec),
+        joint_names=[*GANTRY_JOINTS, *ARM_JOINTS],
+        lower_deg=[lo for lo, _ in GANTRY_LIMITS] + list(arm.lower_deg),
+        upper_deg=[hi for _, hi in GANTRY_LIMITS] + list(arm.upper_deg),
+        max_speed_deg_s=[*GANTRY_SPEEDS, *arm.speeds_deg_s],
+        max_accel_deg_s2=gantry_accel + arm_accel,
+        home_deg=[*GANTRY_HOME, *HOME_HANGING_DEG],
+        base_link="base_link",
+        flange_link="flange",
+        tcp=TCP_22DEG_TORCH,
+        convention="fanuc",
+        mount="hanging",
+        tool_speed_max_mm_s=2000.0,
+    )
+
+
+STATION_RULE: dict[str, dict[str, float]] = {"fanuc_m6ib_gantry": {"standoff_mm": 900.0, "height_mm": 1300.0}}
+"""Parameters of the gantry station rule (:class:`olp_core.kinematics.gantry.GantryRule`)
+that suit each gantry model's arm: the M-6iB's mount 900 mm behind and 1300 mm above the
+TCP. The rule's defaults (1000/1500 mm) are the longer DSME arm's; on fr65 they bring the
+M-6iB to singularity measure 0.023 and make the gantry track 35 weld points, these keep
+the measure ≥ 0.042 and track 10 (``docs/robots.md``)."""
+
+
 MODELS: dict[str, Callable[[], RobotModel]] = {
     "fanuc_m6ib": fanuc_m6ib,
     "arcmate_100ib": arcmate_100ib,
     "fanuc_m6ib_6s": fanuc_m6ib_6s,
+    "fanuc_m6ib_gantry": fanuc_m6ib_gantry,
 }
 """Robot-model factories registered by the fanuc plugin, by name."""

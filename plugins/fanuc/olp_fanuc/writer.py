@@ -25,6 +25,13 @@ Mapping of the neutral steps (``UFRAME_NUM=0``: positions in the robot's world f
   seams with a weaving amplitude; for point tasks (SpotTool) ``SPOT[…]`` on the move to
   the spot, nothing for arc off.
 
+Gantry robots (``fanuc_m6ib_gantry``): the controller drives the gantry as motion group 2,
+``DEFAULT_GROUP = 1,1,*,*,*``; every position has GP1 (the arm: Cartesian in the arm's own
+world frame, which moves with the gantry head, or joint form) and GP2 (the gantry axes in
+joint form: x, y, z mm, r deg), placed by :mod:`olp_fanuc.gantry_positions` (the seam's
+station held while the arc burns). Touch directions are snapped to the axes of group 1's
+frame at the search point.
+
 Positions: Cartesian (X Y Z mm, W P R deg in the robot's world frame) with the CONFIG
 of the inverse-kinematics branch nearest the previous configuration
 (:mod:`olp_fanuc.config`); a pose out of reach is written with the default CONFIG
@@ -79,7 +86,8 @@ class FanucLsWriter(ProgramWriter):
         arc_end: int = Field(1, ge=1, le=99, description="end (crater) schedule of Arc End[i]")
         weld_speed: Literal["schedule", "programmed"] = Field(
             "schedule", description="weld moves at WELD_SPEED (the schedule's) or at the seam's own mm/s")
-        weave: int | None = Field(1, ge=1, le=99, description="Weave Sine[w] schedule for seams with weaving; null: never")
+        weave: int | None = Field(1, ge=1, le=99,
+                                  description="Weave Sine[w] schedule for seams with weaving; null: never")
         touch: bool = Field(True, description="write the planner's touch sensing as Search/Touch Offset")
         search_schedule: int = Field(1, ge=1, le=99, description="touch schedule of Search Start[s]")
         touch_register: int = Field(10, ge=1, le=100, description="position register PR[r] for the found offset")
@@ -98,6 +106,10 @@ class FanucLsWriter(ProgramWriter):
                            description="CREATE/MODIFIED date 'yy-mm-dd hh:mm:ss' (fixed: same input, same bytes)")
         unreachable: Literal["warn", "error"] = Field(
             "warn", description="a Cartesian point out of reach: warn (default CONFIG written) or fail")
+        gantry_standoff_mm: float | None = Field(
+            None, ge=0, description="gantry robots: mount point behind the TCP, mm (default: the model's)")
+        gantry_height_mm: float | None = Field(
+            None, ge=0, description="gantry robots: mount point above the TCP, mm (default: the model's)")
 
     def write(self, programs: list["NeutralProgram"], ctx: "StageContext") -> "ProgramSet":
         from olp_core.domain import ProgramSet, WrittenProgram
@@ -116,20 +128,78 @@ class FanucLsWriter(ProgramWriter):
             names[name] = prog.name
             ls = ls_program_from_neutral(prog, name, ctx, o)
             text = ls_text(ls)
-            self_check(text, f"{name}.LS", ctx.robot_model(ctx.cell.robot(prog.robot).model), o.max_name_length)
+            model = ctx.robot_model(ctx.cell.robot(prog.robot).model)
+            self_check(text, f"{name}.LS", model, o.max_name_length, controller_limits(model, ctx.cell))
             path = ctx.output_path(folder, f"{name}.LS")
             path.write_bytes(text.encode("ascii"))
             written.append(WrittenProgram(robot=prog.robot, name=name, files=[ctx.relative(path)]))
         return ProgramSet(writer="fanuc", neutral=list(programs), written=written)
 
 
-def self_check(text: str, filename: str, robot, max_name_length: int) -> None:
-    """Parse ``text`` and raise on the first error the controller's checks find."""
+def self_check(text: str, filename: str, robot, max_name_length: int,
+               limits: tuple[list[float], list[float]] | None = None) -> None:
+    """Parse ``text`` and raise on the first error the controller's checks find
+    (``limits``: the joint ranges in place of the model's, see :func:`controller_limits`)."""
     from olp_fanuc.checks import check_program, raise_on_errors
     from olp_fanuc.ls_parser import parse_ls
 
     parsed = parse_ls(text, filename)
-    raise_on_errors(parsed, check_program(parsed, robot, max_name_length=max_name_length))
+    raise_on_errors(parsed, check_program(parsed, robot, max_name_length=max_name_length, limits=limits))
+
+
+def controller_limits(robot, cell) -> tuple[list[float], list[float]]:
+    """The joint ranges the controller enforces (deg; mm for linear axes): the model's,
+    its gantry axes (the joints before the arm) narrowed to the cell's travel
+    ``cell.gantry`` (X, Y, Z spans and rotation range). A robot's ``zone`` is a planning
+    rule, not a controller limit, and is not applied."""
+    lo, hi = list(robot.lower_deg), list(robot.upper_deg)
+    off = robot.dof - 6 if robot.dof > 6 else 0
+    g = cell.gantry if cell is not None else None
+    if off == 4 and g is not None:
+        for i, (a, b) in enumerate((g.span_x_mm, g.span_y_mm, g.span_z_mm, g.rotation_deg)):
+            lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
+    return lo, hi
+
+
+def station_params(model_name: str, o) -> dict[str, float]:
+    """The gantry station rule's parameters for ``model_name``: the writer's options when
+    set, else the model's (:data:`olp_fanuc.robot_models.STATION_RULE`), else the rule's
+    defaults."""
+    from olp_fanuc.robot_models import STATION_RULE
+
+    params = dict(STATION_RULE.get(model_name, {}))
+    if o.gantry_standoff_mm is not None:
+        params["standoff_mm"] = o.gantry_standoff_mm
+    if o.gantry_height_mm is not None:
+        params["height_mm"] = o.gantry_height_mm
+    return params
+
+
+def robot_solver(ctx: "StageContext", robot: str, o):
+    """The :class:`~olp_core.kinematics.solver.RobotSolver` of cell robot ``robot``."""
+    from olp_core.kinematics.solver import RobotSolver
+
+    mount = ctx.cell.robot(robot)
+    model = ctx.robot_model(mount.model)
+    return RobotSolver(model, mount, ctx.cell, gantry_params=station_params(model.name, o))
+
+
+def group1_frame(solver, gantry_values):
+    """Pose (4×4, mm) in {W} of motion group 1's world frame: the robot's base for a floor
+    arm; for an arm on a gantry, the arm's own base frame (FANUC's world frame of the arm:
+    on its J1 axis at J2 height, moving with the gantry head) at ``gantry_values`` (4,)."""
+    import numpy as np
+
+    g = np.asarray(gantry_values, float)
+    if solver.gantry is None or len(g) == 0:
+        return solver.world_base
+    return solver.world_base @ solver.ik.arm_base_pose(np.concatenate([g, np.zeros(solver.n - len(g))]))
+
+
+def group1_rotation(solver, q):
+    """Rotation (3×3) in {W} of group 1's frame at configuration ``q`` (n,)."""
+    off = solver.kin.arm_offset if solver.gantry is not None else 0
+    return group1_frame(solver, list(q)[:off])[:3, :3]
 
 
 def _joint_path_steps(prog: "NeutralProgram", spot_joints: dict[str, list[float]], speed_pct: float | None
@@ -175,17 +245,15 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
 
     from olp_core.domain.seam import GeometryClass
     from olp_core.errors import UnreachableError, UserInputError
-    from olp_core.kinematics.poses import pose_from_xyzwpr, xyzwpr_from_pose
-    from olp_core.kinematics.solver import RobotSolver
+    from olp_core.kinematics.poses import inverse_pose, pose_from_xyzwpr, xyzwpr_from_pose
     from olp_fanuc.config import config_from_joints
+    from olp_fanuc.gantry_positions import gantry_solutions
     from olp_fanuc.ls_format import FanucConfig, GroupPosition, LsAttributes, LsLine, LsPosition, LsProgram
 
     mount = ctx.cell.robot(prog.robot)
     model = ctx.robot_model(mount.model)
-    solver = RobotSolver(model, mount, ctx.cell)
-    if solver.gantry is not None:
-        raise UserInputError(f"robot {prog.robot} ({model.name}) is a gantry robot: the fanuc writer programs "
-                             "FANUC arms on a fixed base")
+    solver = robot_solver(ctx, prog.robot, o)
+    gantry = solver.gantry is not None
     kin = solver.kin
     seams = ctx.state.seams.by_id() if ctx.state.seams is not None else {}
     used = [seams[s.seam] for s in prog.steps if s.seam is not None and s.seam in seams]
@@ -193,6 +261,10 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
                                    and all(s.geometry_class == GeometryClass.SPOT for s in used))
     spot_joints = {sid: s.points[0].joints_deg for sid, s in seams.items()
                    if s.geometry_class == GeometryClass.SPOT and s.points[0].joints_deg is not None}
+    for sid, q in spot_joints.items():
+        if spot and len(q) != kin.n and any(st.seam == sid for st in prog.steps):
+            raise UserInputError(f"seam {sid} gives a configuration of {len(q)} joints; robot {prog.robot} "
+                                 f"({model.name}) has {kin.n}")
     steps = list(prog.steps)
     if spot and o.spot_path == "joint":
         steps = _joint_path_steps(prog, spot_joints, o.spot_speed_pct)
@@ -201,13 +273,30 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     numbers: dict[str, int] = {}
     unreachable: list[str] = []
     q_prev = solver.home()
-    base_rot = solver.base_world[:3, :3]
+    frame_rot: dict[int, np.ndarray] = {}
+    """Per position number: rotation of group 1's frame (its world frame) in {W}."""
+    n_gantry = kin.arm_offset if gantry else 0
+    units = ["mm" if pr else "deg" for pr in kin.prismatic[:n_gantry]]
+    solutions = gantry_solutions(prog, solver) if gantry else {}
+
+    def w3(values) -> list[float]:
+        return [round(float(v), 3) + 0.0 for v in values]
+
+    def gantry_group(g) -> GroupPosition:
+        return GroupPosition(group=2, uf=0, ut=o.utool, joints=w3(g), joint_units=units)  # type: ignore[arg-type]
+
+    def add_position(key: str, groups: list[GroupPosition], rot) -> int:
+        numbers[key] = len(positions) + 1
+        positions.append(LsPosition(number=numbers[key], groups=groups))
+        frame_rot[numbers[key]] = rot
+        return numbers[key]
 
     def joint_position(key: str, q) -> int:
         if key not in numbers:
-            numbers[key] = len(positions) + 1
-            positions.append(LsPosition(number=numbers[key], groups=[GroupPosition(
-                uf=0, ut=o.utool, joints=[round(float(v), 3) + 0.0 for v in q])]))
+            groups = [GroupPosition(uf=0, ut=o.utool, joints=w3(q[n_gantry:]))]
+            if gantry:
+                groups.append(gantry_group(q[:n_gantry]))
+            add_position(key, groups, group1_rotation(solver, q))
         return numbers[key]
 
     def point_number(pname: str) -> int:
@@ -220,21 +309,35 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
             q_prev = np.asarray(q, float)
             return joint_position(pname, q)
         t_w = pose_from_xyzwpr([*pt.position, *pt.rpy_deg])
-        v = xyzwpr_from_pose(solver.base_world @ t_w)
-        try:
-            q = solver.solve(t_w, q_near=q_prev).best
+        exc: UnreachableError | None = None
+        q = None
+        if gantry:
+            sol = solutions[pname]
+            g = np.asarray(w3(sol.gantry))
+            q, exc = sol.q, sol.error
+        else:
+            g = np.zeros(0)
+            try:
+                q = solver.solve(t_w, q_near=q_prev).best
+            except UnreachableError as e:
+                exc = e
+        # group 1's pose: the TCP in the arm's world frame at the written gantry values
+        t_frame = group1_frame(solver, g)
+        v = xyzwpr_from_pose((inverse_pose(t_frame) if gantry else solver.base_world) @ t_w)
+        if q is not None:
             config = config_from_joints(kin, q)
             q_prev = q
-        except UnreachableError as exc:
-            where = f"{name}: P[{len(positions) + 1}] ({pname}, {pt.role}" + (f" of seam {pt.seam})" if pt.seam else ")")
+        else:
+            where = (f"{name}: P[{len(positions) + 1}] ({pname}, {pt.role}"
+                     + (f" of seam {pt.seam})" if pt.seam else ")"))
             if o.unreachable == "error":
                 raise UserInputError(f"{where} is not reachable by {prog.robot} ({model.name}): {exc}") from None
-            unreachable.append(f"P[{len(positions) + 1}] ({pname} {pt.role}, {exc.reason})")
+            unreachable.append(f"P[{len(positions) + 1}] ({pname} {pt.role}, {exc.reason if exc else '?'})")
             config = FanucConfig()
-        numbers[pname] = len(positions) + 1
-        positions.append(LsPosition(number=numbers[pname], groups=[GroupPosition(
-            uf=0, ut=o.utool, config=config, xyzwpr=tuple(round(float(x), 3) + 0.0 for x in v))]))
-        return numbers[pname]
+        groups = [GroupPosition(uf=0, ut=o.utool, config=config, xyzwpr=tuple(w3(v)))]  # type: ignore[arg-type]
+        if gantry:
+            groups.append(gantry_group(g))
+        return add_position(pname, groups, t_frame[:3, :3])
 
     def pct(s) -> str:
         return f"{min(100, max(1, int(round(s.speed_pct or 30.0))))}%"
@@ -256,7 +359,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         last_motion = ln
         return ln
 
-    for i, s in enumerate(steps):
+    for s in steps:
         if s.kind == "home":
             n = joint_position("HOME", solver.home())
             q_prev = solver.home()
@@ -287,12 +390,14 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
             ln.continuations.append(f"P[{n}] {speed} FINE")
             last_point = n
         elif s.kind == "touch" and o.touch and not spot:
-            d = base_rot @ np.asarray(s.direction, float)
+            rot = frame_rot.get(last_point or 0, solver.world_base[:3, :3])
+            d = rot.T @ np.asarray(s.direction, float)  # in group 1's frame
             k = int(np.argmax(np.abs(d)))
             axis = ("+" if d[k] > 0 else "-") + "XYZ"[k]
             off = float(np.degrees(np.arccos(min(1.0, abs(d[k]) / max(np.linalg.norm(d), 1e-12)))))
             if off > AXIS_SNAP_WARN_DEG:
-                ctx.warn(f"{name}: touch direction of seam {s.seam} is {off:.1f} deg from {axis}; searched along {axis}")
+                ctx.warn(f"{name}: touch direction of seam {s.seam} is {off:.1f} deg from {axis}; "
+                         f"searched along {axis}")
             if not searching:
                 lines.insert(len(lines) - 1 if last_motion is lines[-1] else len(lines),
                              LsLine(text=f"Search Start[{o.search_schedule}] PR[{o.touch_register}]"))
@@ -333,7 +438,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
                  + ", ".join(unreachable[:8]) + (" ..." if len(unreachable) > 8 else ""))
     comment = o.comment if o.comment is not None else re.sub(r'["]', "", prog.block)[:16]
     attr = LsAttributes(comment=comment, create=o.stamp, modified=o.stamp, file_name=name[:8],
-                        line_count=len(lines), default_group="1,*,*,*,*")
+                        line_count=len(lines), default_group="1,1,*,*,*" if gantry else "1,*,*,*,*")
     appl = (["  SPOT : TRUE ;", "  SPOT Welding Equipment Number : 1 ;"] if spot
             else ["  ARC Welding Equipment : 1,*,*,*,*;"])
     return LsProgram(name=name, attr=attr, appl=appl, lines=lines, positions=positions)

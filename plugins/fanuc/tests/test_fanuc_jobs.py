@@ -1,5 +1,5 @@
-"""The two jobs end to end: seed 2's 21 spots (jobs/spot21.yaml) and fr65 with FANUC arms
-(jobs/fr65_fanuc.yaml), uploaded to the loopback controller."""
+"""The two jobs end to end: seed 2's 21 spots (jobs/spot21.yaml) and fr65 with FANUC arms on
+the gantry (jobs/fr65_fanuc.yaml), uploaded to the loopback controller."""
 
 from __future__ import annotations
 
@@ -16,7 +16,10 @@ from olp_core.runner import run_job
 from olp_fanuc.checks import check_program
 from olp_fanuc.ls_parser import read_ls
 from olp_fanuc.ls_writer import ls_text
-from olp_fanuc.robot_models import fanuc_m6ib
+from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.kinematics.solver import RobotSolver
+from olp_fanuc.robot_models import fanuc_m6ib, fanuc_m6ib_gantry
+from olp_fanuc.writer import controller_limits
 
 REPO = Path(__file__).resolve().parents[3]
 TABLE_II_L1 = 182.097  # Σ_i Σ_j |Δθ| of Table II's order, hand-summed from the paper's values
@@ -92,24 +95,46 @@ def test_fr65_fanuc_arc_programs_uploaded_to_the_loopback_controller(plugins, tm
                                        options={"port": srv.port, "timeout_s": 5.0}))
     res = run_job(loaded, plugins, out=tmp_path / "out")
     files = res.summary["programs"]
-    assert files == [f"fanuc/FR65_74SL_R{i}.LS" for i in range(1, 5)]
-    robot = fanuc_m6ib()
+    assert files == [f"fanuc/FR65_74SL_R{i}.LS" for i in range(1, 4)]
+    # three M-6iB arms on the gantry reach every seam: no position out of reach
+    assert not [w for w in res.warnings if "out of reach" in w]
+    robot = fanuc_m6ib_gantry()
+    cell = loaded.job.cell
+    limits = controller_limits(robot, cell)
+    points = {p.robot: p for p in res.state.programs.neutral}
     n_arc = 0
-    for f in files:
+    for f, name in zip(files, ("R1", "R2", "R3")):
         text = (res.out_dir / f).read_bytes().decode("ascii")
         parsed = read_ls(res.out_dir / f)
         assert ls_text(parsed.program) == text  # write -> parse -> write is byte-identical
-        assert [q for q in check_program(parsed, robot) if q.severity == "error"] == []
+        assert [q for q in check_program(parsed, robot, limits=limits) if q.severity == "error"] == []
         assert parsed.program.appl == ["  ARC Welding Equipment : 1,*,*,*,*;"]
+        assert parsed.program.attr.default_group == "1,1,*,*,*"
         n_arc += sum("Arc Start[1]" in ln.continuations for ln in parsed.program.lines)
         assert sum("Arc End[1]" in ln.continuations for ln in parsed.program.lines) == \
             sum("Arc Start[1]" in ln.continuations for ln in parsed.program.lines)
         assert (srv.file(Path(f).name).read_text().replace("\r\n", "\n") == text.replace("\r\n", "\n"))
+        # every Cartesian position: the gantry (GP2, inside the robot's zone) carrying the arm's
+        # pose (GP1, in the arm's frame) puts the torch on a point of the neutral program
+        solver = RobotSolver(robot, cell.robot(name), cell)
+        zone = cell.robot(name).zone
+        want = np.array([pose_from_xyzwpr([*pt.position, *pt.rpy_deg]) for pt in points[name].points])
+        for p in parsed.program.positions:
+            gp1, gp2 = p.groups
+            assert (gp1.group, gp2.group) == (1, 2) and gp2.joint_units == ["mm", "mm", "mm", "deg"]
+            assert zone.x_min_mm <= gp2.joints[0] <= zone.x_max_mm
+            if gp1.xyzwpr is None:
+                continue
+            a = solver.ik.arm_base_pose(np.concatenate([gp2.joints, np.zeros(6)]))
+            t = solver.world_base @ a @ pose_from_xyzwpr(gp1.xyzwpr)
+            d = np.linalg.norm(want[:, :3, 3] - t[:3, 3], axis=1)
+            rot = np.abs(want[:, :3, :3] - t[:3, :3]).max(axis=(1, 2))
+            assert ((d < 5e-3) & (rot < 1e-4)).any(), (f, p.number)
     programmed = {s.seam for p in res.state.programs.neutral for s in p.steps if s.kind == "arc_on"}
     assert n_arc == len(programmed) > 100
     assert all(r.transferred for r in res.state.link.robots)
     summary = json.loads((res.out_dir / "summary.json").read_text())
-    assert [r["robot"] for r in summary["robots"]] == ["R1", "R2", "R3", "R4"]
+    assert [r["robot"] for r in summary["robots"]] == ["R1", "R2", "R3"]
 
 
 def test_spot21_rewrite_is_byte_identical(spot21, plugins):
