@@ -74,16 +74,20 @@ def paths_png(path: Path, robots: list[dict], zones: list[tuple[str, float, floa
         ax.axvspan(x0, x1, color=colors[i % len(colors)], alpha=0.08)
         ax.text(0.5 * (x0 + x1), 1.0, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
                 fontsize=8)
+    from matplotlib.collections import LineCollection
+
     for i, r in enumerate(robots):
         col = colors[i % len(colors)]
-        prev = None
-        for a, b in r["welds"]:
-            if prev is not None:
-                ax.plot([prev[0], a[0]], [prev[1], a[1]], ls="--", lw=0.8, color=col, alpha=0.7)
-            ax.plot([a[0], b[0]], [a[1], b[1]], lw=2.2, color=col)
-            ax.plot([a[0]], [a[1]], marker="o", ms=2.5, color=col)
-            prev = b
+        welds = [(tuple(a), tuple(b)) for a, b in r["welds"]]
+        # one collection per kind (not one artist per weld): fast for hundreds of seams
+        travel = [(welds[k - 1][1], welds[k][0]) for k in range(1, len(welds))]
+        if travel:
+            ax.add_collection(LineCollection(travel, linestyles="--", linewidths=0.8, colors=col, alpha=0.7))
+        if welds:
+            ax.add_collection(LineCollection(welds, linewidths=2.2, colors=col))
+            ax.plot([a[0] for a, _ in welds], [a[1] for a, _ in welds], ls="none", marker="o", ms=2.5, color=col)
         ax.plot([], [], color=col, label=r["name"])
+    ax.autoscale_view()
     ax.set_xlabel("X [mm]")
     ax.set_ylabel("Y [mm]")
     ax.set_aspect("equal", adjustable="datalim")
