@@ -6,6 +6,7 @@ Tracebacks only with ``--debug``.
 
 from __future__ import annotations
 
+import functools
 import json
 import sys
 from contextlib import contextmanager
@@ -43,7 +44,7 @@ def user_errors(session: Session) -> Iterator[None]:
     """Turn an :class:`OlpError` into one line on stderr and its exit code."""
     try:
         yield
-    except (typer.Exit, typer.Abort, KeyboardInterrupt):
+    except (typer.Exit, typer.Abort, KeyboardInterrupt, SystemExit, typer.TyperException):
         raise
     except OlpError as exc:
         if session.debug:
@@ -82,7 +83,7 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
         job: Path = typer.Argument(..., help="The job file (YAML)."),
         out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default: the job's, or out/<job name>)."),
         from_stage: Optional[str] = typer.Option(None, "--from", help="Rerun from this stage, reusing saved artifacts."),
-        seed: Optional[int] = typer.Option(None, "--seed", help="Random seed (overrides the job's)."),
+        seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Random seed (overrides the job's)."),
         as_json: bool = typer.Option(False, "--json", help="Print summary.json instead of the report."),
         debug: bool = typer.Option(False, "--debug", help="Show full tracebacks."),
     ) -> None:
@@ -118,7 +119,8 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
     ) -> None:
         """Check a job file without running it; report every problem with its key and line."""
         with user_errors(session):
-            from olp_core.jobs import JobValidationError, load_job
+            from olp_core.errors import JobFileError
+            from olp_core.jobs import JobProblem, JobValidationError, load_job
             from olp_core.validate import job_problems
 
             try:
@@ -126,6 +128,10 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
                 problems = job_problems(loaded, session.plugins)[0]
             except JobValidationError as exc:
                 problems = exc.problems
+            except JobFileError as exc:  # unreadable or not a job at all: one problem
+                if not as_json:
+                    raise
+                problems = [JobProblem(loc="(file)", line=exc.line, message=exc.message)]
             if as_json:
                 print(json.dumps({"job": str(job), "valid": not problems,
                                   "problems": [p.model_dump() for p in problems]}, indent=2))
@@ -224,6 +230,33 @@ def _register_plugin_commands(app: typer.Typer, session: Session) -> None:
             if session.debug:
                 raise
             _stderr(f"warning: plugin {impl.plugin_name!r}: olp_register_commands failed: {type(exc).__name__}: {exc}")
+    _guard_commands(app, session)
+
+
+def _guarded(callback: Callable, session: Session) -> Callable:
+    """``callback`` run inside :func:`user_errors` (its signature kept for typer)."""
+    if getattr(callback, "__olp_guarded__", False):
+        return callback
+
+    @functools.wraps(callback)
+    def run(*args, **kwargs):
+        with user_errors(session):
+            return callback(*args, **kwargs)
+
+    run.__olp_guarded__ = True  # type: ignore[attr-defined]
+    return run
+
+
+def _guard_commands(app: typer.Typer, session: Session) -> None:
+    """Give every command — the core's and the plugins', in groups too — the CLI's error
+    policy: an :class:`OlpError` is one line and its exit code, anything else one
+    ``internal error`` line and exit 1, tracebacks only with ``--debug``."""
+    for info in app.registered_commands:
+        if info.callback is not None:
+            info.callback = _guarded(info.callback, session)
+    for group in app.registered_groups:
+        if group.typer_instance is not None:
+            _guard_commands(group.typer_instance, session)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -16,6 +16,8 @@ def reader_for_file(path: Path, plugins: Plugins) -> str:
             head = fh.read(4096)
     except FileNotFoundError:
         raise CadFileError("file not found", path=path) from None
+    except IsADirectoryError:
+        raise CadFileError("is a folder, expected a CAD file", path=path) from None
     except OSError as exc:
         raise CadFileError(f"cannot read: {exc.strerror}", path=path) from None
     reg = plugins.registry
@@ -33,6 +35,8 @@ def read_cad_file(path: Path, plugins: Plugins, reader: str | None = None):
     name = reader or reader_for_file(path, plugins)
     entry = plugins.registry.get("cad_reader", name)
     impl = entry.impl(entry.impl.Options())
+    if path.is_dir():
+        raise CadFileError("is a folder, expected a CAD file", path=path)
     if not path.is_file():
         raise CadFileError("file not found", path=path)
     block = impl.read(path, None)

@@ -6,6 +6,7 @@ inside a job are relative to the job file's folder.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -58,7 +59,7 @@ class Job(BaseModel):
 
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
     description: str = ""
-    seed: int = 0
+    seed: int = Field(0, ge=0, strict=True, description="random seed: a whole number >= 0")
     cell: Cell
     stages: list[StageSpec] = Field(min_length=1)
     plan: dict[str, Any] = Field(default_factory=dict)
@@ -119,6 +120,59 @@ class LoadedJob(BaseModel):
         return None
 
 
+MAX_YAML_NODES = 100_000
+"""Most YAML nodes a job may expand to, aliases counted each time they are used (a job
+has a few hundred; the "billion laughs" pattern has billions)."""
+MAX_YAML_DEPTH = 64
+"""Deepest nesting of mappings and lists in a job."""
+
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+
+
+def _mark_error(message: str, path: Path, mark) -> JobFileError:
+    return JobFileError(message, path=path, line=mark.line + 1, column=mark.column + 1)
+
+
+def _check_nodes(root: yaml.Node, path: Path) -> None:
+    """Refuse what safe YAML still allows but a job must not hold: aliases expanding to
+    more than :data:`MAX_YAML_NODES` nodes or nesting deeper than :data:`MAX_YAML_DEPTH`
+    (also recursive aliases), duplicate keys, and numbers that are not finite
+    (``.nan``, ``.inf``, ``1e400``). Iterative, so hostile files cannot exhaust the stack."""
+    count = 0
+    stack: list[tuple[yaml.Node, tuple[int, ...], tuple]] = [(root, (), ())]
+    while stack:
+        node, ancestors, loc = stack.pop()
+        count += 1
+        if count > MAX_YAML_NODES:
+            raise _mark_error(f"the YAML expands to more than {MAX_YAML_NODES:,} values through its anchors and "
+                              "aliases (&/*): expected a job of ordinary size", path, node.start_mark)
+        if id(node) in ancestors:
+            raise _mark_error("recursive alias: this value contains itself", path, node.start_mark)
+        if len(ancestors) >= MAX_YAML_DEPTH:
+            raise _mark_error(f"nested more than {MAX_YAML_DEPTH} levels deep", path, node.start_mark)
+        inner = ancestors + (id(node),)
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[str, int] = {}
+            for k, v in reversed(node.value):
+                stack.append((v, inner, loc + (k.value,)))
+            for k, _ in node.value:
+                if isinstance(k, yaml.ScalarNode) and k.value != "<<":
+                    if k.value in seen:
+                        raise _mark_error(f"duplicate key {k.value!r} (first on line {seen[k.value]})",
+                                          path, k.start_mark)
+                    seen[k.value] = k.start_mark.line + 1
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((v, inner, loc + (i,)) for i, v in reversed(list(enumerate(node.value))))
+        elif node.tag == _FLOAT_TAG:
+            try:
+                finite = math.isfinite(float(node.value.replace("_", "")))
+            except ValueError:  # ``.nan``/``.inf`` spellings and sexagesimal floats
+                finite = node.value.lower().lstrip("+-") not in (".nan", ".inf")
+            if not finite:
+                raise _mark_error(f"{format_loc(loc)}: expected a finite number, got {node.value!r}", path,
+                                  node.start_mark)
+
+
 def _line_map(node: yaml.Node, path: tuple = ()) -> dict[tuple, int]:
     out = {path: node.start_mark.line + 1}
     if isinstance(node, yaml.MappingNode):
@@ -154,12 +208,19 @@ def load_job(path: str | Path) -> LoadedJob:
     except OSError as exc:
         raise JobFileError(f"cannot read job file: {exc.strerror}", path=path) from None
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as exc:
-        raise JobFileError(f"not UTF-8 text (byte {exc.start})", path=path) from None
+        line = raw[: exc.start].count(b"\n") + 1
+        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise JobFileError(f"byte 0x{raw[exc.start]:02x} is not UTF-8: expected a UTF-8 text file", path=path,
+                           line=line, column=column) from None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
+        if node is not None:
+            _check_nodes(node, path)
         data = yaml.safe_load(text)
+    except RecursionError:
+        raise JobFileError(f"nested too deeply: expected at most {MAX_YAML_DEPTH} levels", path=path) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else None

@@ -17,7 +17,7 @@ from pydantic import BaseModel, ValidationError
 from olp_core.context import PipelineState, StageContext
 from olp_core.errors import OlpError, StageError, UserInputError
 from olp_core.jobs import LoadedJob
-from olp_core.outdir import staged_output
+from olp_core.outdir import check_output_target, staged_output
 from olp_core.plugins import Plugins
 from olp_core.validate import BoundStage, ValidJob, validate_job
 
@@ -118,6 +118,8 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
     """
     from olp_core.summary import build_summary
 
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise UserInputError(f"--seed {seed!r}: expected a whole number >= 0")
     valid = validate_job(loaded, plugins)
     job = loaded.job
     target = Path(out) if out is not None else default_output(loaded)
@@ -130,6 +132,8 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
         start = names.index(from_stage)
         if start and not target.is_dir():
             raise UserInputError(f"--from {from_stage}: output folder {target} does not exist; run the whole job first")
+    inputs = [loaded.path] + [loaded.resolve(b.spec.input) for b in valid.stages if b.spec.input]
+    check_output_target(target, inputs)
     run_seed = job.seed if seed is None else seed
     timings: list[StageTiming] = []
     with staged_output(target, copy_existing=start > 0) as tmp:

@@ -21,7 +21,11 @@ Pure Python, standard library only.
 
 from __future__ import annotations
 
+import importlib.util
+import os
 import re
+import shutil
+import tempfile
 from pathlib import Path
 from string import Template
 
@@ -242,10 +246,15 @@ def write_plugin_skeleton(name: str, dest: str | Path) -> list[Path]:
     """
     if not NAME_RULE.match(name):
         raise UserInputError(f"plugin name {name!r}: use lower-case letters, digits and '_', starting with a letter")
+    if importlib.util.find_spec(f"olp_{name}") is not None:
+        raise UserInputError(f"plugin name {name!r}: a package olp_{name} is installed already; choose another name")
     dist = name.replace("_", "-")
-    root = Path(dest) / f"olp-{dist}"
+    dest = Path(dest)
+    root = dest / f"olp-{dist}"
     if root.exists():
         raise UserInputError(f"{root} exists already; choose another name or folder")
+    if dest.exists() and not dest.is_dir():
+        raise UserInputError("is a file: expected the folder to create the plugin in", path=dest)
     values = {"name": name, "dist": dist, "cls": _class_name(name), "title": name.replace("_", " ").title()}
     files = {
         "pyproject.toml": _PYPROJECT,
@@ -256,10 +265,24 @@ def write_plugin_skeleton(name: str, dest: str | Path) -> list[Path]:
         f"olp_{name}/link.py": _LINK,
         f"tests/test_{name}_writer.py": _TEST,
     }
-    out = []
-    for rel, template in files.items():
-        p = root / rel
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(Template(template).substitute(values), encoding="utf-8", newline="\n")
-        out.append(p)
-    return out
+    tmp = None
+    try:  # written into a hidden sibling and renamed: a failure leaves no half-written plugin
+        dest.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".olp-{dist}.tmp-", dir=dest))
+        for rel, template in files.items():
+            p = tmp / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_text(Template(template).substitute(values), encoding="utf-8", newline="\n")
+        os.chmod(tmp, 0o777 & ~_umask())
+        os.rename(tmp, root)
+    except OSError as exc:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        raise UserInputError(f"cannot write the plugin: {exc.strerror or exc}", path=exc.filename or dest) from None
+    return [root / rel for rel in files]
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

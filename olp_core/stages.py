@@ -17,9 +17,10 @@ if TYPE_CHECKING:
 
 
 class Options(BaseModel):
-    """Base of every implementation's options: unknown keys are errors."""
+    """Base of every implementation's options: unknown keys are errors, and so are
+    numbers that are not finite (NaN, infinity)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class Implementation(ABC):

@@ -71,6 +71,13 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
             choices = ", ".join(reg.names("robot_model")) or "none"
             problems.append(_problem(loaded, ("cell", "robots", i, "model"),
                                      f"no robot model named {robot.model!r}; registered: {choices}"))
+        elif robot.home_deg is not None:
+            model = reg.get("robot_model", robot.model).impl()
+            if len(robot.home_deg) != model.dof:
+                problems.append(_problem(loaded, ("cell", "robots", i, "home_deg"),
+                                         f"expected {model.dof} joint value{'s' if model.dof != 1 else ''} "
+                                         f"({', '.join(model.joint_names)}) for model {robot.model!r}, "
+                                         f"got {len(robot.home_deg)}"))
     plan_options = None
     try:
         from olp_core.planning import PlanOptions

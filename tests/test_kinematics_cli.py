@@ -56,8 +56,8 @@ def test_ik_lists_solutions_that_fk_back(app):
 
 def test_ik_says_why_there_is_no_solution(app):
     res = _run(app, "robot", "ik", "fanuc_m6ib", "3000,0,0,180,0,0")
-    assert res.exit_code == 1
-    assert "out_of_reach" in res.stdout
+    assert res.exit_code == 2  # a pose nobody can reach is bad input, not an internal failure (exit 1)
+    assert "out_of_reach" in res.stderr and res.stderr.count("\n") == 1
 
 
 @pytest.mark.parametrize("args, message", [

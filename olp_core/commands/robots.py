@@ -8,6 +8,7 @@ Joint values and poses at this surface are in the model's controller convention
 from __future__ import annotations
 
 import json
+import math
 import sys
 from typing import Optional
 
@@ -22,12 +23,23 @@ def _fail(message: str, code: int = 2) -> None:
 
 
 def _numbers(text: str, what: str, count: int | None = None) -> list[float]:
+    """The finite numbers of a comma- (or semicolon-) separated list; an empty entry, a
+    word, NaN or infinity is a :class:`UserInputError` naming it."""
     parts = [p.strip() for p in text.replace(";", ",").split(",")]
-    try:
-        values = [float(p) for p in parts if p != ""]
-    except ValueError:
-        bad = next(p for p in parts if p and not _is_float(p))
-        raise UserInputError(f"{what}: {bad!r} is not a number (expected comma-separated numbers)") from None
+    if parts and parts[-1] == "":
+        parts.pop()  # a trailing comma
+    if parts == [""]:
+        parts = []
+    values = []
+    for i, p in enumerate(parts, start=1):
+        if p == "":
+            raise UserInputError(f"{what}: value {i} is empty (expected comma-separated numbers)")
+        if not _is_float(p):
+            raise UserInputError(f"{what}: {p!r} is not a number (expected comma-separated numbers)")
+        v = float(p)
+        if not math.isfinite(v):
+            raise UserInputError(f"{what}: {p!r} is not a finite number")
+        values.append(v)
     if count is not None and len(values) != count:
         raise UserInputError(f"{what}: expected {count} comma-separated numbers, got {len(values)}")
     return values
@@ -167,11 +179,10 @@ def add_commands(app: typer.Typer) -> None:
         if as_json:
             print(json.dumps(res, indent=2))
             if not res["solutions"]:
-                raise typer.Exit(1)
+                raise typer.Exit(2)
             return
-        if not res["solutions"]:
-            print(f"no solution ({res['reason']}): {res['message']}")
-            raise typer.Exit(1)
+        if not res["solutions"]:  # the pose cannot be served: bad input, not an internal failure
+            _fail(f"no solution ({res['reason']}): {res['message']}")
         for i, s in enumerate(res["solutions"], 1):
             js = "  ".join(f"{v:9.3f}" for v in s["joints"])
             print(f"{i:2d}: {js}   singularity {s['singularity']:.4f}")

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class Placement(_Model):
@@ -52,6 +52,14 @@ class Gantry(_Model):
     span_z_mm: tuple[float, float] = (1500.0, 3500.0)
     rotation_deg: tuple[float, float] = (-180.0, 180.0)
     speed_mm_s: float = Field(default=500.0, gt=0, description="travel speed of the linear axes")
+
+    @model_validator(mode="after")
+    def _ranges(self) -> "Gantry":
+        for name in ("span_x_mm", "span_y_mm", "span_z_mm", "rotation_deg"):
+            lo, hi = getattr(self, name)
+            if not hi > lo:
+                raise ValueError(f"{name} [{lo}, {hi}]: expected [min, max] with max greater than min")
+        return self
 
 
 class RobotMount(_Model):

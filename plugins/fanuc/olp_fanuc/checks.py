@@ -16,6 +16,9 @@
   group 1 in degrees (FANUC convention: J3 against the horizontal), group 2 in mm for the
   linear gantry axes and degrees for the rotary one (units checked too); the writer
   passes the gantry's limits narrowed to the cell's travel (``cell.gantry``);
+- **motion instructions**: ``J``/``L``/``C`` moves carry a speed in the units of their
+  kind (``%`` for J, ``mm/sec`` or ``WELD_SPEED`` for L and C) and a termination
+  ``FINE`` or ``CNT0``..``CNT100``;
 - **welding**: every ``Arc Start`` closed by an ``Arc End`` (a warning otherwise).
 
 Each problem is a :class:`LsProblem` with the file line (and column) it concerns.
@@ -38,6 +41,27 @@ GROUP_ROLE = {1: "the arm", 2: "the gantry axes"}
 """What each motion group of an olp robot model drives."""
 
 NAME_RULE = re.compile(r"^[A-Z][A-Z0-9_]*$")
+_MOTION = re.compile(r"^(?P<kind>[JLC])\s+(?P<target>P\[\d+(?::[^\]]*)?\]|PR\[\d+(?::[^\]]*)?\])(?P<rest>.*)$")
+_TARGET = re.compile(r"^\s*(?:P|PR)\[\d+(?::[^\]]*)?\](?P<rest>.*)$")
+_SPEED_TERM = re.compile(r"^\s+(?P<speed>(?:\d+(?:\.\d+)?|R\[\d+\])(?P<unit>%|mm/sec|cm/min|inch/min|deg/sec|sec|msec)"
+                         r"|WELD_SPEED)\s+(?P<term>FINE|CNT\s*(?P<cnt>\d+)|CNT\s*R\[\d+\])(?=\s|$)")
+_SPEED_UNITS = {"J": {"%", "sec", "msec"}, "L": {"mm/sec", "cm/min", "inch/min", "deg/sec", "sec", "msec", None},
+                "C": {"mm/sec", "cm/min", "inch/min", "deg/sec", "sec", "msec", None}}
+
+
+def motion_problem(kind: str, rest: str) -> str | None:
+    """Why the part of a J/L/C motion after its target is not ``<speed> FINE|CNTn``
+    (``None`` when it is); ``WELD_SPEED`` counts as a speed of L and C moves."""
+    m = _SPEED_TERM.match(rest)
+    want = {"J": "n% (or n sec)", "L": "n mm/sec (or WELD_SPEED)", "C": "n mm/sec (or WELD_SPEED)"}[kind]
+    if m is None:
+        return f"expected the speed ({want}) and the termination (FINE or CNT0..CNT100), found {rest.strip()!r}"
+    unit = m.group("unit")
+    if unit not in _SPEED_UNITS[kind] or (kind == "J" and m.group("speed") == "WELD_SPEED"):
+        return f"a {kind} move takes its speed as {want}, not {m.group('speed')!r}"
+    if m.group("cnt") is not None and not 0 <= int(m.group("cnt")) <= 100:
+        return f"CNT{m.group('cnt')}: the termination CNT takes 0..100"
+    return None
 DEFAULT_MAX_NAME_LENGTH = 36
 
 
@@ -108,6 +132,16 @@ def check_program(parsed: "ParsedLs", robot: "RobotModel | None" = None, *,
     for idx, line in enumerate(prog.lines):
         n = parsed.mn_line[idx]
         pieces = [line.text, *line.continuations]
+        mm = _MOTION.match(line.text)
+        if mm:
+            kind, k, rest = mm.group("kind"), 0, mm.group("rest")
+            if kind == "C":  # C P[via] ; the continuation holds P[end] <speed> <termination>
+                end = _TARGET.match(line.continuations[0]) if line.continuations else None
+                k, rest = 1, (end.group("rest") if end else None)
+            why = (motion_problem(kind, rest) if rest is not None
+                   else "a circular move C P[via] needs its end point, speed and termination on the next line")
+            if why:
+                out.append(LsProblem("error", "motion", f"line {idx + 1}: {why}", n + k))
         for k, piece in enumerate(pieces):
             for m in POSITION_REF.finditer(piece):
                 num = int(m.group(1))

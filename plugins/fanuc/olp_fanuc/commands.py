@@ -50,7 +50,7 @@ def check_ls(
     job: Optional[Path] = typer.Option(None, help="job file whose cell.gantry narrows the gantry axes' limits"),
 ) -> None:
     """Parse .LS files and run the controller's checks (names, positions, groups, joint limits)."""
-    from olp_core.errors import OlpError
+    from olp_core.errors import OlpError, ProgramFileError
     from olp_fanuc.checks import check_program
     from olp_fanuc.ls_parser import read_ls
 
@@ -68,7 +68,12 @@ def check_ls(
                 limits = controller_limits(robot, load_job(job).job.cell)
         errors = 0
         for f in files:
-            parsed = read_ls(f)
+            try:
+                parsed = read_ls(f)
+            except ProgramFileError as exc:  # one unreadable file: say so, check the others
+                print(f"error: {exc}", file=sys.stderr)
+                errors += 1
+                continue
             problems = check_program(parsed, robot, max_name_length=max_name_length, limits=limits)
             for q in problems:
                 print(q.format(str(f)), file=sys.stderr if q.severity == "error" else sys.stdout)

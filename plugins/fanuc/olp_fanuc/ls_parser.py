@@ -20,6 +20,9 @@ from olp_core.errors import ProgramFileError
 from olp_fanuc.ls_format import FanucConfig, GroupPosition, LsAttributes, LsLine, LsPosition, LsProgram
 
 _SECTIONS = ("/ATTR", "/APPL", "/MN", "/POS", "/END")
+MAX_LINE_LENGTH = 1024
+"""Longest line accepted: program lines are short (a teach pendant shows about 40
+characters; comments and /ATTR values stay far below this)."""
 _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _ATTR = re.compile(r"^\s*([A-Z_]+)\s*=\s*(.*?)\s*;\s*$")
 _TCD_ITEM = re.compile(r"^\s*(?:TCD:)?\s*([A-Z_]+)\s*=\s*(-?\d+)\s*([,;])\s*$")
@@ -39,6 +42,10 @@ class _Reader:
         if self.lines and self.lines[-1] == "":
             self.lines.pop()
         self.i = 0  # index of the next line
+        for n, line in enumerate(self.lines, start=1):
+            if len(line) > MAX_LINE_LENGTH:
+                raise ProgramFileError(f"line is {len(line):,} characters long: expected at most {MAX_LINE_LENGTH} "
+                                       "(is this an .LS program?)", path=self.path, line=n, column=MAX_LINE_LENGTH + 1)
 
     def error(self, message: str, line: int | None = None, column: int | None = None) -> ProgramFileError:
         return ProgramFileError(message, path=self.path, line=line if line is not None else self.i, column=column)
@@ -348,7 +355,17 @@ def program_from_ls_text(text: str, path: str | Path | None = None) -> LsProgram
 def read_ls(path: str | Path) -> ParsedLs:
     """Parse an .LS file (ASCII; bytes that are not are reported with their line)."""
     p = Path(path)
-    data = p.read_bytes()
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise ProgramFileError("file not found", path=p) from None
+    except IsADirectoryError:
+        raise ProgramFileError("is a folder, expected an .LS file", path=p) from None
+    except OSError as exc:
+        raise ProgramFileError(f"cannot read: {exc.strerror or exc}", path=p) from None
+    if data.startswith(b"\xef\xbb\xbf"):
+        raise ProgramFileError("starts with a UTF-8 byte-order mark: .LS files are plain ASCII text (save without "
+                               "the BOM)", path=p, line=1, column=1)
     try:
         text = data.decode("ascii")
     except UnicodeDecodeError as exc:

@@ -75,6 +75,19 @@ def fanuc_program_name(name: str, max_length: int = 36) -> str:
     return s[:max_length].rstrip("_") or "P"
 
 
+def ls_text_from_name(name: str) -> str:
+    """``name`` (from a CAD file) as text an .LS comment or remark can hold: ASCII only
+    (accents dropped: ``Blök`` → ``Blok``), without ``"`` and ``;``, which end them.
+
+    >>> ls_text_from_name('Blök "7"; Æ')
+    'Blok 7 '
+    """
+    import unicodedata
+
+    s = unicodedata.normalize("NFKD", name).encode("ascii", "ignore").decode("ascii")
+    return re.sub(r'["; \x00-\x1f\x7f]+', lambda m: " " if " " in m.group(0) else "", s)
+
+
 class FanucLsWriter(ProgramWriter):
     """FANUC ASCII programs (.LS): ArcTool for seams, SpotTool for point tasks."""
 
@@ -100,7 +113,7 @@ class FanucLsWriter(ProgramWriter):
         via_cnt: int = Field(50, ge=0, le=100, description="CNT of moves through via points (FINE elsewhere)")
         utool: int = Field(1, ge=1, le=10, description="UTOOL_NUM: the tool frame holding the model's TCP")
         max_name_length: int = Field(36, ge=1, le=36, description="longest program name the controller takes")
-        comment: str | None = Field(None, max_length=16, pattern=r'^[^"]*$',
+        comment: str | None = Field(None, max_length=16, pattern=r'^[ !#-:<-~]*$',
                                     description="program COMMENT (default: the block name, 16 characters)")
         stamp: str = Field("00-01-01 00:00:00", pattern=r"^\d\d-\d\d-\d\d \d\d:\d\d:\d\d$",
                            description="CREATE/MODIFIED date 'yy-mm-dd hh:mm:ss' (fixed: same input, same bytes)")
@@ -345,7 +358,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     def mm_s(v: float | None) -> str:
         return f"{max(1, int(round(v or 100.0)))}mm/sec"
 
-    lines: list[LsLine] = [LsLine(text=f"!{prog.block} {prog.robot}"[:33]), LsLine(text="UFRAME_NUM=0"),
+    lines: list[LsLine] = [LsLine(text=f"!{ls_text_from_name(prog.block)} {prog.robot}"[:33]), LsLine(text="UFRAME_NUM=0"),
                            LsLine(text=f"UTOOL_NUM={o.utool}")]
     last_motion: LsLine | None = None
     last_point: int | None = None
@@ -436,7 +449,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         ctx.warn(f"{name}: {len(unreachable)} of {n_cart} Cartesian positions are out of reach of {prog.robot} "
                  f"({model.name}) and carry the default CONFIG 'N U T, 0, 0, 0' (the controller stops there): "
                  + ", ".join(unreachable[:8]) + (" ..." if len(unreachable) > 8 else ""))
-    comment = o.comment if o.comment is not None else re.sub(r'["]', "", prog.block)[:16]
+    comment = o.comment if o.comment is not None else ls_text_from_name(prog.block)[:16]
     attr = LsAttributes(comment=comment, create=o.stamp, modified=o.stamp, file_name=name[:8],
                         line_count=len(lines), default_group="1,1,*,*,*" if gantry else "1,*,*,*,*")
     appl = (["  SPOT : TRUE ;", "  SPOT Welding Equipment Number : 1 ;"] if spot

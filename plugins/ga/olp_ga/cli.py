@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Optional
@@ -23,8 +24,8 @@ def _floats(text: str | None, what: str, n: int) -> list[float] | None:
         raise UserInputError(f"{what}: expected numbers separated by commas, got {text!r}") from None
     if len(vals) == 1:
         vals = vals * n
-    if len(vals) != n or any(v <= 0 for v in vals):
-        raise UserInputError(f"{what}: expected one positive value or {n} (one per joint), got {text!r}")
+    if len(vals) != n or any(not math.isfinite(v) or v <= 0 for v in vals):
+        raise UserInputError(f"{what}: expected one positive finite value or {n} (one per joint), got {text!r}")
     return vals
 
 
@@ -34,7 +35,7 @@ def sequence_command(
     closed: bool = typer.Option(False, "--closed/--open", help="closed tour or open path (default --open)"),
     start: Optional[int] = typer.Option(None, "--start", help="row index (0-based) that must come first"),
     mode: str = typer.Option("default", "--mode", help="default (memetic GA + exact) | paper (seed papers' GA) | sa"),
-    seed: int = typer.Option(0, "--seed", help="random seed (same seed, same order)"),
+    seed: int = typer.Option(0, "--seed", min=0, help="random seed (same seed, same order)"),
     as_json: bool = typer.Option(False, "--json", help="print a JSON object instead of the report"),
     region_lambda: float = typer.Option(0.0, "--lambda", help="weight λ of the region term (eq. 6; column 'region')"),
     vmax: Optional[str] = typer.Option(None, "--vmax", help="metric time: joint speeds, deg/s (one value or per joint)"),
@@ -76,6 +77,8 @@ def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, 
     accels = _floats(amax, "--amax", d)
     if metric == "time" and (speeds is None or accels is None):
         raise UserInputError("metric time needs --vmax and --amax (joint speeds deg/s, accelerations deg/s²)")
+    if not math.isfinite(region_lambda) or region_lambda < 0:
+        raise UserInputError(f"--lambda {region_lambda}: expected a finite weight >= 0")
     if region_lambda and table.region is None:
         raise UserInputError("--lambda needs a 'region' (or 'mu') column in the file", path=file)
     C = cost_matrix(metric, q, max_speed_deg_s=speeds, max_accel_deg_s2=accels, region_mu=table.region,

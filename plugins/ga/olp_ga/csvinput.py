@@ -34,12 +34,21 @@ class TaskTable:
 def read_task_csv(path: str | Path) -> TaskTable:
     """Parse ``path``; raises :class:`UserInputError` naming file, line and column."""
     p = Path(path)
+    if p.is_dir():
+        raise UserInputError("is a folder, expected a CSV file", path=p)
     try:
-        text = p.read_text(encoding="utf-8-sig")
+        raw = p.read_bytes()
     except FileNotFoundError:
         raise UserInputError("file not found", path=p) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise UserInputError(f"cannot read the file: {e}", path=p) from None
+    except OSError as e:
+        raise UserInputError(f"cannot read the file: {e.strerror or e}", path=p) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = raw[: e.start].count(b"\n") + 1
+        column = e.start - (raw.rfind(b"\n", 0, e.start) + 1) + 1
+        raise UserInputError(f"byte 0x{raw[e.start]:02x} is not UTF-8: expected a UTF-8 (or ASCII) CSV file",
+                             path=p, line=line, column=column) from None
     header = None
     cols: list[str] = []
     values, labels, region, lines = [], [], [], []
@@ -50,6 +59,10 @@ def read_task_csv(path: str | Path) -> TaskTable:
             continue
         if header is None:
             header = [c.strip().lower() for c in row]
+            for j, h in enumerate(header):
+                if h in header[:j]:
+                    raise UserInputError(f"column {h!r} appears twice in the header", path=p, line=lineno,
+                                         column=j + 1)
             for j, h in enumerate(header):
                 if h in LABEL_COLUMNS and label_idx is None:
                     label_idx = j
@@ -86,11 +99,15 @@ def read_task_csv(path: str | Path) -> TaskTable:
         labels.append(row[label_idx].strip() if label_idx is not None else str(len(labels)))
         if region_idx is not None:
             try:
-                region.append(float(row[region_idx]))
+                mu = float(row[region_idx])
             except ValueError:
                 raise UserInputError(f"expected a number in column {header[region_idx]!r}, found "
                                      f"{row[region_idx].strip()!r}", path=p, line=lineno,
                                      column=region_idx + 1) from None
+            if not math.isfinite(mu):
+                raise UserInputError(f"expected a finite number in column {header[region_idx]!r}", path=p,
+                                     line=lineno, column=region_idx + 1)
+            region.append(mu)
         lines.append(lineno)
     if header is None:
         raise UserInputError("the file is empty (expected a header row and one task per row)", path=p)
