@@ -11,7 +11,7 @@ Peers get the same closed-tour node model as our solvers (dummy node for open pa
 forced seam edges, +M elsewhere) scaled to integers (fast-tsp: ≤ 65535; elkai: about
 10⁶), and their tours are re-costed exactly in floating point.
 
-Run: ``python bench/sequencing.py [--quick] [--seed N]``.
+Run: ``python bench/sequencing.py [--quick] [--seed N] [--extra]``.
 """
 
 from __future__ import annotations
@@ -37,12 +37,42 @@ def instances(seed: int):
     rng = np.random.default_rng(seed)
     for n in (50, 100, 150):
         yield f"uniform-{n} (closed, mm)", TaskProblem.from_points(_dist(rng.uniform(0, 1000, (n, 2))), closed=True), None
+    yield "seams-150 (dir., open, mm)", TaskProblem.from_seams(_seam_ends(rng, 150)), None
+
+
+def _seam_ends(rng, k):
+    """Endpoint distances (2k, 2k) of k random seams (100–800 mm) in a 10 m square, mm."""
     ends = []
-    for _ in range(150):
+    for _ in range(k):
         a = rng.uniform(0, 10000, 2)
         d = rng.normal(size=2)
         ends += [a, a + d / np.linalg.norm(d) * rng.uniform(100, 800)]
-    yield "seams-150 (dir., open, mm)", TaskProblem.from_seams(_dist(np.asarray(ends))), None
+    return _dist(np.asarray(ends))
+
+
+def extra_open_seams(con) -> None:
+    """Default mode on three more open 150-seam instances × seeds 0, 1 against LKH-3."""
+    from rich.table import Table
+
+    from olp_ga.problem import TaskProblem
+    from olp_ga.solve import solve_tasks
+
+    table = Table(title="default mode on open 150-seam instances (gap to elkai LKH-3)")
+    for c in ("instance", "seed", "cost", "LKH-3", "gap %", "s"):
+        table.add_column(c, justify="left" if c == "instance" else "right")
+    gaps = []
+    for inst in (1, 2, 3):
+        problem = TaskProblem.from_seams(_seam_ends(np.random.default_rng(inst), 150))
+        peers = dict((n, c) for n, c, _ in peer_rows(problem))
+        ref = peers.get("elkai LKH-3 (runs=10)", float("nan"))
+        for seed in (0, 1):
+            s = solve_tasks(problem, mode="default", seed=seed, exact_max_nodes=0)
+            gap = 100.0 * (s.cost / ref - 1.0)
+            gaps.append(gap)
+            table.add_row(f"seams-150 rng {inst}", str(seed), f"{s.cost:.3f}", f"{ref:.3f}", f"{gap:+.2f}",
+                          f"{s.seconds:.2f}")
+    table.caption = f"mean {np.nanmean(gaps):+.2f} %, worst {np.nanmax(gaps):+.2f} %"
+    con.print(table)
 
 
 def peer_rows(problem):
@@ -80,6 +110,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="paper GA with 100 generations, SA with 100 chains")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--extra", action="store_true", help="also default mode on 3 more open seam instances x 2 seeds")
     args = ap.parse_args()
     from rich.console import Console
     from rich.table import Table
@@ -128,6 +159,8 @@ def main() -> None:
                           note)
         table.add_section()
     con.print(table)
+    if args.extra:
+        extra_open_seams(con)
 
 
 if __name__ == "__main__":

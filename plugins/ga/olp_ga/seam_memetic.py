@@ -13,9 +13,13 @@ programming):
   :func:`olp_ga.memetic.edge_preserving_child` on the parents' node tours (seam edges
   are common to both parents, so children keep every seam whole), then local search
   from the fragment ends;
-- otherwise a kick (:func:`olp_ga.seamsearch.segment_kick`, a double bridge between
-  clusters near in space) and local search from the cuts — the iterated local search
-  step.
+- otherwise a kick and local search from the cuts — the iterated local search step.
+  The kick is a random double bridge (:func:`olp_ga.seamsearch.random_double_bridge`,
+  ``A B C D E → A D C B E``, four cuts anywhere): measured on 150 open seams, the
+  spatially local segment swap (:func:`olp_ga.seamsearch.segment_kick`, ``A C B D``)
+  is one or-3opt move away from its parent and the local search took it straight back
+  in 1500 of 1500 kicks, so the search only moved by crossover; the random double
+  bridge changes the global structure and escapes (``kick="near"`` keeps the old kick).
 
 A child that beats the best so far also gets its directions re-optimised by the DP.
 The run stops after ``patience`` generations without a new best or ``max_generations``;
@@ -29,13 +33,14 @@ import numpy as np
 from olp_ga.memetic import MemeticResult, edge_preserving_child, nearest_neighbour_tour
 from olp_ga.problem import NodeModel, tour_is_feasible
 from olp_ga.seamsearch import (SeamSearch, clusters_from_node_model, clusters_from_node_tour,
-                               node_tour_from_clusters, segment_kick)
+                               node_tour_from_clusters, random_double_bridge, segment_kick)
 
 
 def seam_memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generations: int = 300,
-                      patience: int = 30, crossover_rate: float = 0.6, near_k: int = 8,
+                      patience: int = 30, crossover_rate: float = 0.3, near_k: int = 6,
                       initial: list[np.ndarray] | None = None, or_max: int = 3, bridge: bool = True,
-                      double_kick: bool = False, rotate_rate: float = 0.1, zdear: bool = True, bridge_k: int = 3) -> MemeticResult:
+                      double_kick: bool = False, rotate_rate: float = 0.1, zdear: bool = True, bridge_k: int = 2,
+                      kick: str = "random") -> MemeticResult:
     """Run the seam-level memetic GA on the node model ``nm``.
 
     Parameters
@@ -58,8 +63,12 @@ def seam_memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_gene
     bridge, bridge_k : bool, int
         Or-3opt: also move any chain whose removal joins an endpoint to one of its
         ``bridge_k`` nearest endpoints (and re-choose an open path's ends).
+    kick : {"random", "near"}
+        The kick: :func:`olp_ga.seamsearch.random_double_bridge` (default) or
+        :func:`olp_ga.seamsearch.segment_kick` (segment swap between near clusters).
     double_kick : bool
-        Kick twice per child (one double bridge is a single or-3opt move away).
+        Kick twice per child (with ``kick="near"``: one segment swap is a single
+        or-3opt move away).
     rotate_rate : float
         Open paths: probability that a kick cuts the path at a random edge and joins its
         old ends instead (explores other start/end pairs).
@@ -72,6 +81,8 @@ def seam_memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_gene
     MemeticResult
         Best node tour, its cost (metric unit) and per-generation best/mean.
     """
+    if kick not in ("random", "near"):
+        raise ValueError(f"unknown kick {kick!r}; expected 'random' or 'near'")
     rng = np.random.default_rng(seed)
     cl = clusters_from_node_model(nm)
     ss = SeamSearch(cl, near_k=near_k, or_max=or_max, bridge=bridge, bridge_k=bridge_k)
@@ -146,11 +157,16 @@ def seam_memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_gene
                     o = np.concatenate([o0[:1], o0[x + 1:], o0[1:x + 1]])
                     f = f0.copy()
                     touched = [int(o0[1]), int(o0[x]), int(o0[x + 1]), int(o0[-1])]
+                elif kick == "random":
+                    o, f, touched = random_double_bridge(o0, f0, rng)
                 else:
                     o, f, touched = segment_kick(o0, f0, pos, cl, ss.near, rng)
-                if double_kick:  # one double bridge is a single or-3opt move away: kick twice
+                if double_kick:  # kick twice
                     pos[o] = np.arange(K)
-                    o, f, t2 = segment_kick(o, f, pos, cl, ss.near, rng)
+                    if kick == "random":
+                        o, f, t2 = random_double_bridge(o, f, rng)
+                    else:
+                        o, f, t2 = segment_kick(o, f, pos, cl, ss.near, rng)
                     touched = touched + t2
                 kid = (o, f)
             o, f, c = ss.improve(kid[0], kid[1], touched)

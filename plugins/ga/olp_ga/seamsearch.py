@@ -554,3 +554,36 @@ def segment_kick(order, flip, pos, cl: Clusters, near: np.ndarray, rng) -> tuple
     new = np.concatenate([o[:a + 1], o[b + 1:c3 + 1], o[a + 1:b + 1], o[c3 + 1:]])
     touched = [int(o[a]), int(o[a + 1]), int(o[b]), int(o[b + 1]), int(o[c3]), int(o[(c3 + 1) % K])]
     return new, np.asarray(flip).copy(), touched
+
+
+def random_double_bridge(order, flip, rng) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """Random double bridge on a cluster sequence: A B C D E → A D C B E (position 0 stays).
+
+    Four random cuts after positions ``a < b < c < d`` (``d < K − 1``); the three middle
+    segments come back in reverse order, each walked forward. All four removed edges
+    are replaced (a non-sequential 4-change), unlike the segment swap of
+    :func:`segment_kick` (``A C B D``, a single or-3opt move that the local search
+    takes straight back). The cuts are random in the whole order, so the kick changes
+    the global structure, which the spatially local kicks cannot. Directions are kept.
+
+    Parameters
+    ----------
+    order : numpy.ndarray of int, shape (K,)
+    flip : numpy.ndarray of bool, shape (K,)
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    order, flip : numpy.ndarray
+        The kicked sequence.
+    touched : list of int
+        Clusters at the cuts (to re-examine).
+    """
+    o = np.asarray(order)
+    K = o.size
+    if K < 6:
+        return o.copy(), np.asarray(flip).copy(), []
+    a, b, c, d = (int(x) for x in np.sort(rng.choice(K - 1, size=4, replace=False)))
+    new = np.concatenate([o[:a + 1], o[c + 1:d + 1], o[b + 1:c + 1], o[a + 1:b + 1], o[d + 1:]])
+    touched = [int(o[x]) for x in (a, b, c, d)] + [int(o[x + 1]) for x in (a, b, c, d)]
+    return new, np.asarray(flip).copy(), touched
