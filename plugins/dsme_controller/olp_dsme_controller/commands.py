@@ -149,14 +149,19 @@ def send_dsme(
     embedded: bool = typer.Option(False, help="start an emulator in this process instead of connecting"),
     speed: float = typer.Option(0.0, min=0.0, max=1000.0, help="multiple of real time (0: as fast as possible)"),
     timeout: float = typer.Option(10.0, min=0.1, help="reply timeout, s"),
+    block: Optional[Path] = typer.Option(
+        None, help="block artifact (artifacts/read.json) for touch sensing; default: the run's, when "
+                   "PROGRAM_DIR is inside an olp output folder"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
-    """Send programs already written to a DSME controller, run them, print cycle time, lines, errors."""
+    """Send programs already written to a DSME controller, run them, print cycle time, lines, errors.
+
+    Exit code 2 when the controller refused or stopped a program (its line is printed)."""
     from olp_core.errors import OlpError
 
     try:
         result = send_programs(program_dir, host=host, port=port or DEFAULT_PORT, robot=robot, embedded=embedded,
-                               speed=speed, timeout_s=timeout)
+                               speed=speed, timeout_s=timeout, block=block)
     except OlpError as exc:
         _fail(exc)
         return
@@ -175,7 +180,7 @@ def send_dsme(
                       "" if r["lines_executed"] is None else str(r["lines_executed"]), "; ".join(r["errors"]))
         Console().print(t)
     if any(r["errors"] for r in result["robots"]):
-        raise typer.Exit(1)
+        raise typer.Exit(2)
 
 
 def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, dict[str, bytes]]]:
@@ -218,13 +223,45 @@ def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, 
     return out
 
 
+def block_transfer_for_folder(folder: Path, block: Path | None) -> tuple[str, bytes] | None:
+    """The block transfer (name, JSON) for the programs of ``folder``: the block artifact
+    ``block``, or the run's ``artifacts/read.json`` beside ``folder``; placed as the
+    ``.job`` files' ``PLACEMENT`` says. ``None`` when there is no block to send."""
+    from olp_core.domain import Block, Placement
+    from olp_core.errors import UserInputError
+    from olp_dsme_controller.program import read_job_program
+    from olp_dsme_controller.touch import block_json
+    from pydantic import ValidationError
+
+    if block is None:
+        guess = folder.resolve().parent / "artifacts" / "read.json"
+        if not guess.is_file():
+            return None
+        block = guess
+    try:
+        b = Block.model_validate_json(block.read_bytes())
+    except OSError as exc:
+        raise UserInputError(f"cannot read: {exc.strerror}", path=block) from None
+    except ValidationError as exc:
+        raise UserInputError(f"not a block artifact: {exc.errors()[0]['msg']}", path=block) from None
+    placement = Placement()
+    for job in sorted(folder.glob("*.job")):
+        x, y, z, rz = read_job_program(job).placement
+        placement = Placement(x_mm=x, y_mm=y, z_mm=z, rz_deg=rz)
+        break
+    return b.name[:64] or "block", block_json(b, placement, None)
+
+
 def send_programs(folder: Path, *, host: str = "127.0.0.1", port: int = DEFAULT_PORT, robot: str | None = None,
                   embedded: bool = False, speed: float = 0.0, timeout_s: float = 10.0,
-                  run_timeout_s: float = 3600.0) -> dict[str, Any]:
-    """Send, start and wait for every program of ``folder``; the per-robot result."""
+                  run_timeout_s: float = 3600.0, block: Path | None = None) -> dict[str, Any]:
+    """Send, start and wait for every program of ``folder``; the per-robot result.
+
+    The block geometry for touch sensing goes first (see :func:`block_transfer_for_folder`)."""
     from olp_dsme_controller.client import ControllerReplyError, DsmeClient
 
     programs = programs_in_folder(folder, robot)
+    transfer = block_transfer_for_folder(folder, block)
     emulator = None
     if embedded:
         from olp_core.domain.cell import RobotMount
@@ -236,6 +273,8 @@ def send_programs(folder: Path, *, host: str = "127.0.0.1", port: int = DEFAULT_
     results = []
     try:
         with DsmeClient(host, port, timeout_s=timeout_s) as c:
+            if transfer is not None:
+                c.load_block(*transfer)
             started = []
             for r, name, parts in programs:
                 res = {"robot": r, "program": name, "state": "refused", "cycle_time_s": None,
