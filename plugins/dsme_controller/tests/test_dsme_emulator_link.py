@@ -145,7 +145,7 @@ def test_send_dsme_command_prints_cycle_time_lines_and_errors(tmp_path):
     assert r["cycle_time_s"] > 5.0
     write_program(tmp_path / "bad", "TWO", 1500.0, bad=True)
     res = CliRunner().invoke(app, ["controller", "send", "dsme", str(tmp_path / "bad"), "--embedded"])
-    assert res.exit_code == 1 and "TWO.pgm:8" in res.output
+    assert res.exit_code == 2 and "TWO.pgm:8" in res.output
     res = CliRunner().invoke(app, ["controller", "send", "dsme", str(tmp_path / "nowhere"), "--embedded"])
     assert res.exit_code == 2
 
