@@ -23,11 +23,19 @@ framed by ``home`` at the start and, after a via point above the last retreat, `
 at the end.
 
 Via-point rule: between two seams the torch climbs to the *safe height*
-``z_safe = max z of every teaching point (path, approach, retreat) of both seams + clearance_mm``:
+``z_safe = max z of every teaching point (path, approach, retreat) of both seams + clearance_mm``
+and, when the block is given (``plan_programs(..., block=)``), also above the top of every
+plate whose footprint (its bounding box in {W}, seen from above) comes within
+``via_corridor_mm`` of the straight line between the two via points (a floor or web
+between two bays is crossed ``clearance_mm`` above its top edge):
 first straight above the previous retreat point, then across to straight above the next
 approach point (the two via points collapse into one when they coincide). From home the
-first via point is above the first approach, at the first seam's safe height. The path
-between via points therefore never dips below ``clearance_mm`` over either seam.
+first via point is above the first approach, at the first seam's safe height. The moves
+to and between via points are joint moves: a gantry robot lifts and sinks by its Z axis,
+but on the traverse between the two via points the arm's joint interpolation lets the
+torch sag below the straight line (up to ~360 mm on fr65 between poses of different
+seams), so ``clearance_mm`` must cover that sag; the kinematic checker simulates the
+traverses and reports what still touches.
 
 Touch sensing (seed 1 §2: "a touch sensor to compensate for the difference between CAD
 data and the actual shape"), for horizontal lines, horizontal curves and vertical lines:
@@ -82,6 +90,8 @@ class PlanOptions(BaseModel):
     shift_speed_mm_s: float = Field(30.0, gt=0, description="speed of the back-off move, mm/s")
     touch_axis_snap_deg: float = Field(5.0, ge=0, lt=45, description="snap a search direction to an axis within this angle, deg")
     weld_speed_mm_s: float = Field(6.0, gt=0, description="weld travel speed when a seam has no conditions, mm/s")
+    via_corridor_mm: float = Field(300.0, ge=0, description="half width of the corridor between via points whose "
+                                   "plates the via height clears (needs the block), mm")
 
     @model_validator(mode="after")
     def _reachable(self) -> "PlanOptions":
@@ -224,6 +234,62 @@ def _z_top(seam: Seam) -> float:
     return max(p.position[2] for p in (*seam.points, seam.approach, seam.retreat))
 
 
+def plate_boxes_from_block(block, cell: Cell) -> list[tuple[float, float, float, float, float]]:
+    """Footprints of the block's plates in {W}: (x_min, x_max, y_min, y_max, z_max) mm per
+    mesh (the block placement of ``cell`` applied)."""
+    if block is None or not block.geometry.meshes:
+        return []
+    import numpy as np
+
+    from olp_core.geometry.placement import matrix_from_placement
+
+    t = np.asarray(matrix_from_placement(cell.placement), float)
+    out = []
+    for mesh in block.geometry.meshes:
+        if not mesh.vertices:
+            continue
+        v = np.asarray(mesh.vertices, float) @ t[:3, :3].T + t[:3, 3]
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        out.append((float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]), float(hi[2])))
+    return out
+
+
+def _segment_box_distance_2d(a, b, box) -> float:
+    """Distance (mm) in the XY plane between segment a–b and the rectangle of ``box``."""
+    x0, x1, y0, y1 = box[:4]
+
+    def inside(p) -> bool:
+        return x0 <= p[0] <= x1 and y0 <= p[1] <= y1
+
+    def pt_seg(p, u, v) -> float:
+        dx, dy = v[0] - u[0], v[1] - u[1]
+        den = dx * dx + dy * dy
+        s = 0.0 if den < 1e-12 else max(0.0, min(1.0, ((p[0] - u[0]) * dx + (p[1] - u[1]) * dy) / den))
+        return math.hypot(p[0] - u[0] - s * dx, p[1] - u[1] - s * dy)
+
+    if inside(a) or inside(b):
+        return 0.0
+    corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+    edges = list(zip(corners, corners[1:] + corners[:1]))
+
+    def cross(o, p, q) -> float:
+        return (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+
+    for u, v in edges:  # proper intersection of the segment with an edge
+        d1, d2, d3, d4 = cross(a, b, u), cross(a, b, v), cross(u, v, a), cross(u, v, b)
+        if d1 * d2 <= 0 and d3 * d4 <= 0 and (d1, d2) != (0.0, 0.0):
+            return 0.0
+    return min([pt_seg(c, a, b) for c in corners] + [pt_seg(a, u, v) for u, v in edges]
+               + [pt_seg(b, u, v) for u, v in edges])
+
+
+def obstacle_top_mm(boxes, a, b, corridor_mm: float) -> float:
+    """Highest top (mm) of the plate footprints ``boxes`` within ``corridor_mm`` of the XY
+    segment from ``a`` to ``b`` (points in {W}, mm); ``-inf`` when none is."""
+    tops = [box[4] for box in boxes if _segment_box_distance_2d(a, b, box) <= corridor_mm]
+    return max(tops) if tops else float("-inf")
+
+
 # --------------------------------------------------------------------------------------
 # planner
 # --------------------------------------------------------------------------------------
@@ -257,13 +323,16 @@ def _path_role(i: int, n: int, tp: TeachingPoint) -> str:
 
 
 def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | None, pts: _Points,
-                steps: list[Step], o: PlanOptions) -> TeachingPoint:
+                steps: list[Step], o: PlanOptions, boxes=()) -> TeachingPoint:
     path = weld_path_of_visit(seam, reversed_)
     approach, retreat = (seam.retreat, seam.approach) if reversed_ else (seam.approach, seam.retreat)
     sid = seam.id
 
     # via points (Fig. 12 "via-point creation")
     tops = [_z_top(seam)] + ([_z_top(prev[0])] if prev else [])
+    if boxes:
+        a = prev[1].position if prev is not None else approach.position
+        tops.append(obstacle_top_mm(boxes, a, approach.position, o.via_corridor_mm))
     z_safe = max(tops) + o.clearance_mm
     vias: list[tuple[Vec3, Vec3]] = []
     if prev is not None:
@@ -318,7 +387,7 @@ def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | 
 
 
 def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: str,
-                  options: PlanOptions | None = None) -> PlanResult:
+                  options: PlanOptions | None = None, *, block=None) -> PlanResult:
     """Plan one neutral program per robot that has seams to weld.
 
     Parameters
@@ -328,6 +397,9 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
     cell : the cell; every robot of the sequence must be one of its robots.
     block_name : the block's name; programs are named ``<block_name>_<robot>``.
     options : :class:`PlanOptions`.
+    block : Block, optional
+        The block; when given, via points also clear the plates between two seams
+        (see the module's via-point rule).
 
     Returns
     -------
@@ -342,6 +414,7 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
     robots = {r.name for r in cell.robots}
     programs: list[NeutralProgram] = []
     skipped: list[SkippedSeam] = []
+    boxes = plate_boxes_from_block(block, cell)
     for rs in sequence.robots:
         if rs.robot not in robots:
             raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(robots))}")
@@ -356,7 +429,7 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
                 skipped.append(SkippedSeam(seam=seam.id, robot=rs.robot,
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
                 continue
-            retreat = _plan_visit(seam, visit.reversed, prev, pts, steps, o)
+            retreat = _plan_visit(seam, visit.reversed, prev, pts, steps, o, boxes)
             prev = (seam, retreat)
         if prev is None:
             continue
@@ -370,6 +443,6 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
 
 
 def neutral_programs_from_sequence(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: str,
-                                   options: PlanOptions | None = None) -> list[NeutralProgram]:
+                                   options: PlanOptions | None = None, *, block=None) -> list[NeutralProgram]:
     """The programs of :func:`plan_programs` (use that to learn which seams were skipped)."""
-    return plan_programs(seams, sequence, cell, block_name, options).programs
+    return plan_programs(seams, sequence, cell, block_name, options, block=block).programs

@@ -60,15 +60,35 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
     assert rc.cycle_time_s == pytest.approx(tr.segments[-1].t1_s)
     assert len(tr.positions) == int(rc.cycle_time_s / 0.016 + 1e-9) + 1
     assert tr.arc_on.any() and not tr.arc_on[0]
-    assert [s.kind for s in tr.segments] == ["joint", "linear", "linear", "linear", "joint"]
-    # the first travel move takes the synchronised time to the approach, rounded up to 5 ms
+    # the planned program (olp_core.planning): home, via above the approach, approach, touch
+    # start, touch web, shift, touch plate, start, weld, retreat, via, home (W-2 left out)
+    assert [s.kind for s in tr.segments] == ["joint"] * 3 + ["linear"] * 7 + ["joint"] * 2
+    assert [s.seam for s in tr.segments] == [None, None] + ["W-1"] * 8 + [None, None]
+    from olp_core.kinematics.chain import kinematics_for
     from olp_core.kinematics.poses import pose_from_xyzwpr
     from olp_core.kinematics.solver import RobotSolver
 
+    kin = kinematics_for(ctx.robot_model("fanuc_m6ib"))
     solver = RobotSolver(ctx.robot_model("fanuc_m6ib"), ctx.cell.robots[0], ctx.cell)
-    q_app = solver.solve(pose_from_xyzwpr([900.0, -200.0, 400.0, 180.0, 0.0, 0.0]), solver.home()).best
-    t_travel = float(move_time_s(solver.home(), q_app, ctx.robot_model("fanuc_m6ib")))
-    assert tr.segments[0].t1_s == pytest.approx(np.ceil(t_travel / 0.005 - 1e-9) * 0.005)
+
+    def tcp_at(t_s):
+        q = kin.to_controller(tr.positions[int(round(t_s / 0.016))])
+        return solver.tcp_world(q)[:3, 3]
+
+    # the via point is 100 mm (clearance) above the highest point of the seam: the approach at z = 400
+    np.testing.assert_allclose(tcp_at(tr.segments[1].t1_s), (900.0, -200.0, 500.0), atol=0.5)
+    # the first travel move takes the synchronised time to the via point at 30 % speed, rounded up to 5 ms
+    q_via = solver.solve(pose_from_xyzwpr([900.0, -200.0, 500.0, 180.0, 0.0, 0.0]), solver.home()).best
+    t_travel = float(move_time_s(solver.home(), q_via, ctx.robot_model("fanuc_m6ib"), 30.0))
+    assert tr.segments[1].t1_s == pytest.approx(np.ceil(t_travel / 0.005 - 1e-9) * 0.005)
+    # touches are simulated to the nominal contact: 30 mm (the standoff) at 35 mm/s, the
+    # shift 10 mm at 30 mm/s, each with 2000 mm/s² ramps, rounded up to 5 ms
+    dur = [s.t1_s - s.t0_s for s in tr.segments]
+    for i, (d_mm, v) in zip((4, 5, 6), ((30.0, 35.0), (10.0, 30.0), (30.0, 35.0))):
+        assert dur[i] == pytest.approx(np.ceil((d_mm / v + v / 2000.0) / 0.005 - 1e-9) * 0.005, abs=1e-6)
+    # the web touch ends 30 mm along (-0.707, 0, -0.707) from the touch start 42.4 mm above the start
+    np.testing.assert_allclose(tcp_at(tr.segments[4].t1_s),
+                               (900.0 - 21.213, -200.0, 300.0 + 42.426 - 21.213), atol=0.5)
     assert all(abs(s.t1_s / 0.005 - round(s.t1_s / 0.005)) < 1e-6 for s in tr.segments)
     assert rc.joint_travel_deg > 0 and rc.extra["min_singularity_measure"] > 0.01
 

@@ -36,8 +36,14 @@ def block(*welds, joints=None, source="blk.txt") -> Block:
     return Block(name="B1", source=source, joints=joints)
 
 
+AS_CAD = dict(torch_roll="travel", travel_angle_deg=0.0, wall_angle_deg=0.0, scallop_torch=False,
+              open_side_check=False)
+"""The CAD torch as eqs. 1-10 give it (no travel angle, tool x along the travel): the
+tests of the equations use it; the realistic attitude is tested in test_classify_attitude.py."""
+
+
 def classify(b, placement=None, **opts):
-    clf = SimpleGeometryClassifier(SimpleGeometryClassifier.Options(**opts))
+    clf = SimpleGeometryClassifier(SimpleGeometryClassifier.Options(**{**AS_CAD, **opts}))
     return clf.classify(b, ctx(placement))
 
 

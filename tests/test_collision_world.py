@@ -202,8 +202,10 @@ def test_torch_tip_too_deep_or_neck_in_plate_is_a_collision():
     assert [i.detail for i in world.issues_at("R1", [0] * 6, at_seam=True)] == ["R1/torch_tip touches plate web"]
     world = _tip_world(5.0, tip_tolerance_mm=6.0)
     assert world.issues_at("R1", [0] * 6, at_seam=True) == []
-    world = _tip_world(25.0, tip_tolerance_mm=30.0)  # past the 20 mm tip: the neck touches
-    assert [i.detail for i in world.issues_at("R1", [0] * 6, at_seam=True)] == ["R1/torch_neck touches plate web"]
+    world = _tip_world(25.0, tip_tolerance_mm=30.0)  # past the 15 mm wire stick-out: the gas nozzle touches
+    assert [i.detail for i in world.issues_at("R1", [0] * 6, at_seam=True)] == ["R1/torch_nozzle touches plate web"]
+    world = _tip_world(90.0, tip_tolerance_mm=95.0)  # past nozzle (15 + 60 mm): the neck touches too
+    assert "R1/torch_neck touches plate web" in [i.detail for i in world.issues_at("R1", [0] * 6, at_seam=True)]
 
 
 # ------------------------------------------------------------------ along trajectories
@@ -259,4 +261,22 @@ def test_robot_robot_issues_follow_time():
     issues = robot_robot_issues(world, {"R1": ta, "R2": tb})
     assert [(i.reason, i.detail) for i in issues] == [
         ("robot_collision", f"R1/{x} touches R2/{y} from t=0.144 s to t=0.160 s (samples 9-10)")
-        for x, y in [("torch_neck", "torch_neck"), ("torch_neck", "torch_tip"), ("torch_tip", "torch_neck")]]
+        for x, y in [("torch_tip", "torch_neck"), ("torch_nozzle", "torch_nozzle"), ("torch_nozzle", "torch_neck"),
+                     ("torch_neck", "torch_tip"), ("torch_neck", "torch_nozzle")]]
+
+
+def test_torch_capsules_follow_the_tcp_axis_of_a_gooseneck():
+    # the 22° gooseneck of the bundled models: TCP (-65, 0, 420) mm, P = -22°; its axis
+    # passes 0.0 mm from the flange axis at z = 420 - 65 / tan 22° = 259.1 mm
+    from olp_core.collision.robot_instance import _tcp_matrix, torch_capsules_m
+
+    caps = {name: (p0 * 1000.0, p1 * 1000.0, r) for name, p0, p1, r in
+            torch_capsules_m(_tcp_matrix((-65.0, 0.0, 420.0, 0.0, -22.0, 0.0)), 15.0, 1.0, 60.0, 9.0, 12.0)}
+    assert list(caps) == ["torch_tip", "torch_nozzle", "torch_neck"]
+    z = np.array([-np.sin(np.radians(22.0)), 0.0, np.cos(np.radians(22.0))])  # tool z in the flange frame
+    tcp = np.array([-65.0, 0.0, 420.0])
+    np.testing.assert_allclose(caps["torch_tip"][0], tcp, atol=1e-9)
+    np.testing.assert_allclose(caps["torch_tip"][1], tcp - 15.0 * z, atol=1e-9)
+    np.testing.assert_allclose(caps["torch_nozzle"][1], tcp - 75.0 * z, atol=1e-9)
+    np.testing.assert_allclose(caps["torch_neck"][1], (0.0, 0.0, 420.0 - 65.0 / np.tan(np.radians(22.0))), atol=1e-6)
+    assert [caps[n][2] for n in caps] == [1.0, 9.0, 12.0]

@@ -169,3 +169,30 @@ def test_deterministic():
     seq = Sequence(sequencer="t", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam="W-1")])])
     ss = SeamSet(block="B", classifier="t", seams=[S1])
     assert neutral_programs_from_sequence(ss, seq, CELL, "B") == plan_programs(ss, seq, CELL, "B").programs
+
+
+def test_via_points_clear_the_plates_between_two_seams_when_the_block_is_given():
+    import trimesh
+
+    from olp_core.domain import Block, BlockGeometry, Mesh
+
+    b = trimesh.creation.box(extents=(14.0, 3000.0, 800.0))
+    b.apply_translation((2500.0, 300.0, 400.0))  # a floor 800 high between S1 (x 1836) and S2 (x 3000)
+    floor = Mesh(name="FL", vertices=[tuple(v) for v in b.vertices.tolist()],
+                 faces=[tuple(f) for f in b.faces.tolist()])
+    blk = Block(name="B", geometry=BlockGeometry(meshes=[floor]))
+    seq = Sequence(sequencer="t", robots=[RobotSequence(robot="R1",
+                                                        visits=[SeamVisit(seam="W-1"), SeamVisit(seam="W-2")])])
+    ss = SeamSet(block="B", classifier="t", seams=[S1, S2])
+    plain = plan_programs(ss, seq, CELL, "B").programs[0]
+    aware = plan_programs(ss, seq, CELL, "B", block=blk).programs[0]
+
+    def via_z(prog):
+        return [p.position[2] for p in prog.points if p.role == "via"]
+
+    # without the block: 100 mm over the seams' highest point (S1's approach, 314 + 70.7)
+    assert via_z(plain)[1:3] == pytest.approx([384.7 + 100.0] * 2, abs=0.06)
+    # with it: 100 mm over the floor's top edge on the way from W-1 to W-2
+    assert via_z(aware)[1:3] == pytest.approx([900.0, 900.0])
+    # the first via (from home, above W-1 only) does not see the floor 600 mm away
+    assert via_z(aware)[0] == pytest.approx(via_z(plain)[0])

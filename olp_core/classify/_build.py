@@ -6,6 +6,7 @@ from collections import Counter
 
 import numpy as np
 
+from olp_core.classify.attitude import plate_boxes, realistic_points
 from olp_core.classify.paths import pieces_from_weld
 from olp_core.classify.simple_geometry import CASE3_NOTE
 from olp_core.classify.shapes import PathPiece, ShapeRules, geometry_class_from_path
@@ -71,6 +72,7 @@ def seams_from_block(block: Block, placement: Placement, opts, *, classifier: st
     rules = rules_from_options(opts)
     T = matrix_from_placement(placement)
     ids = _seam_ids(block)
+    boxes = plate_boxes(block) if getattr(opts, "wall_angle_deg", 0.0) else []
     seams: list[Seam] = []
     for ji, joint in enumerate(block.joints):
         paths = [pieces_from_weld(w, join_tol_mm=opts.join_tol_mm, source=block.source) for w in joint.welds]
@@ -81,7 +83,7 @@ def seams_from_block(block: Block, placement: Placement, opts, *, classifier: st
             corners = corner_poses(pieces, leg, rules, thin_mm=opts.thin_mm, long_mm=opts.long_mm,
                                    corner_min_deg=opts.corner_min_deg)
             seam_id = ids[(ji, wi)]
-            seams.append(_seam(seam_id, joint, weld, pieces, corners, rules, T, opts, block.source))
+            seams.append(_seam(seam_id, joint, weld, pieces, corners, rules, T, opts, block.source, boxes))
     return SeamSet(block=block.name, classifier=classifier, seams=seams)
 
 
@@ -105,11 +107,18 @@ def _apply_corners(points: list[PathPoint], corners: list[CornerPose], opts, not
                 notes.append(f"eq. {7 + c.pose.case} gives a zero torch vector at vertex {c.piece}; CAD torch kept")
             else:
                 override[i] = a
+    if getattr(opts, "open_side_check", False):
+        for i in sorted(override):
+            a, ref = override[i], points[i].torch
+            if float(a[0] * ref[0] + a[1] * ref[1]) < -1e-9:  # horizontal parts on opposite sides
+                notes.append(f"eq. 8/9 torch at vertex {points[i].vertex} would point into the plate from its "
+                             "closed side; carried CAD torch kept there")
+                del override[i]
     return [PathPoint(p.role, p.position, p.travel, override.get(i, p.torch), p.vertex) for i, p in enumerate(points)]
 
 
 def _seam(seam_id: str, joint, weld, pieces: list[PathPiece], corners: list[CornerPose], rules: ShapeRules,
-          T: np.ndarray, opts, source: str | None) -> Seam:
+          T: np.ndarray, opts, source: str | None, boxes=()) -> Seam:
     geometry_class, notes = geometry_class_from_path(pieces, weld.position, rules)
     if seam_id != weld.id:
         notes.append(f"seam id qualified by its joint: weld id {weld.id} repeats in the block")
@@ -129,18 +138,20 @@ def _seam(seam_id: str, joint, weld, pieces: list[PathPiece], corners: list[Corn
         notes.append(CASE3_NOTE)
 
     points = _apply_corners(path_points(pieces, weld.torch), corners, opts, notes)
+    points, refs, more = realistic_points(points, pieces, geometry_class, weld.torch, boxes, opts)
+    notes.extend(more)
     tps: list[TeachingPoint] = []
     world: list[tuple[np.ndarray, np.ndarray]] = []
     parallel_noted = False
-    for p in points:
+    for p, ref in zip(points, refs):
         pos_w = transform_point(T, p.position)
         torch_w = transform_direction(T, p.torch)
-        travel_w = transform_direction(T, p.travel)
-        if travel_parallel_to_torch(torch_w, travel_w) and not parallel_noted:
+        ref_w = transform_direction(T, ref)
+        if travel_parallel_to_torch(torch_w, ref_w) and not parallel_noted:
             notes.append(f"torch is parallel to the travel direction at the {p.role} point; "
                          "tool x axis taken from {W} +X")
             parallel_noted = True
-        rpy = rpy_deg_from_matrix(matrix_from_torch(torch_w, travel_w))
+        rpy = rpy_deg_from_matrix(matrix_from_torch(torch_w, ref_w))
         tps.append(TeachingPoint(role=p.role, position=_r(pos_w), rpy_deg=_r(rpy)))
         world.append((pos_w, torch_w / np.linalg.norm(torch_w)))
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from olp_core.stages import GeometryClassifier, Options
@@ -65,6 +67,24 @@ class SimpleGeometryOptions(Options):
     length_tol_mm: float = Field(
         default=1.0, ge=0.0,
         description="a declared weld length differing from the geometry by more than this gets a note, mm")
+    torch_roll: Literal["work_plane", "travel"] = Field(
+        default="work_plane",
+        description="tool x axis: 'work_plane' = down, normal to the torch (the gooseneck's bend in the torch's "
+                    "vertical plane, flange above the torch axis); 'travel' = along the travel direction")
+    travel_angle_deg: float = Field(
+        default=10.0, ge=-30.0, le=30.0,
+        description="torch tilt along the travel on lines and curves (push > 0, drag < 0), degrees")
+    wall_angle_deg: float = Field(
+        default=25.0, ge=0.0, le=45.0,
+        description="at a seam end with a plate right beyond it, the torch leans away from it by this angle, "
+                    "degrees (0: no wall rule)")
+    wall_probe_mm: float = Field(
+        default=50.0, gt=5.0, description="how far beyond a seam end a plate counts as a wall, mm")
+    open_side_check: bool = Field(
+        default=True, description="drop an eq. 8/9 torch whose horizontal part points the other way than the "
+                                  "carried CAD torch (into the plate from its closed side)")
+    scallop_torch: bool = Field(
+        default=True, description="scallops get one downward torch per arc (false: carry the CAD torch)")
     vertical_codes: list[str] = Field(
         default_factory=lambda: list(_VERTICAL_CODES), description="position codes meaning a vertical weld")
     horizontal_codes: list[str] = Field(

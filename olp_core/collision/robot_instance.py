@@ -11,14 +11,22 @@ use it.
 
 Torch model
 -----------
-When the model's TCP is not at the flange, two capsules along the straight segment from
-the flange origin to the TCP point are added to the collision geometry, attached to the
-flange frame: ``torch_neck`` (radius ``torch_radius_mm``) from the flange to
-``tip_length_mm`` before the TCP, and ``torch_tip`` (radius ``tip_radius_mm``) over the
-last ``tip_length_mm`` up to the TCP; each capsule, caps included, stays within its
-stretch of the segment (so the tip ends exactly at the TCP). A real torch neck is
-bent; the straight segment is the chord between flange and TCP. A torch link the URDF
-itself may carry is checked like any other link.
+When the model's TCP is not at the flange, three capsules along the TCP's z axis (the
+torch's own axis at the tip) are added to the collision geometry, attached to the flange
+frame, from the TCP backwards:
+
+- ``torch_tip`` (radius ``tip_radius_mm``, default 1 mm) over the first ``tip_length_mm``
+  (default 15 mm): the bare wire between the contact tip and the work — the only part
+  allowed to touch the plates at the seam;
+- ``torch_nozzle`` (radius ``nozzle_radius_mm``, Ø18 by default) over the next
+  ``nozzle_length_mm`` (60 mm): the gas nozzle;
+- ``torch_neck`` (radius ``torch_radius_mm``, 12 mm) from there back to the point of the
+  TCP axis nearest the flange's z axis (a gooseneck's bend: where the straight body along
+  the flange axis begins), or along the chord to the flange origin when the two axes pass
+  farther than 5 mm from each other.
+
+Each capsule, caps included, stays within its stretch. A torch link the URDF itself may
+carry (the body) is checked like any other link.
 """
 
 from __future__ import annotations
@@ -35,6 +43,7 @@ if TYPE_CHECKING:
     from olp_core.robots import RobotModel
 
 TORCH_NECK = "torch_neck"
+TORCH_NOZZLE = "torch_nozzle"
 TORCH_TIP = "torch_tip"
 
 
@@ -279,8 +288,9 @@ def _joint_kind(pin_model, joint_id: int) -> str:
 
 
 def robot_instance_from_model(name: str, model: "RobotModel", world_from_root: np.ndarray | None = None, *,
-                              torch_radius_mm: float = 12.0, tip_radius_mm: float = 8.0,
-                              tip_length_mm: float = 20.0) -> RobotInstance:
+                              torch_radius_mm: float = 12.0, tip_radius_mm: float = 1.0,
+                              tip_length_mm: float = 15.0, nozzle_radius_mm: float = 9.0,
+                              nozzle_length_mm: float = 60.0) -> RobotInstance:
     """Load ``model`` into Pinocchio as robot ``name``.
 
     Parameters
@@ -291,7 +301,7 @@ def robot_instance_from_model(name: str, model: "RobotModel", world_from_root: n
         URDF (metres) and metadata.
     world_from_root : ndarray, shape (4, 4), optional
         Pose of the URDF root in {W}, metres; identity by default.
-    torch_radius_mm, tip_radius_mm, tip_length_mm : float
+    torch_radius_mm, tip_radius_mm, tip_length_mm, nozzle_radius_mm, nozzle_length_mm : float
         Torch capsules (see the module docstring), mm.
 
     Raises
@@ -315,24 +325,19 @@ def robot_instance_from_model(name: str, model: "RobotModel", world_from_root: n
         raise RobotModelError(f"robot model {model.name}: no link {model.flange_link!r} (flange_link)")
     flange = pm.getFrameId(model.flange_link)
     tcp = _tcp_matrix(model.tcp)
-    length = float(np.linalg.norm(tcp[:3, 3]))
-    if length > 1e-9:
-        axis = tcp[:3, 3] / length
-        tip_len = min(tip_length_mm / 1000.0, length)
-        pieces = [(TORCH_NECK, 0.0, length - tip_len, torch_radius_mm), (TORCH_TIP, length - tip_len, length,
-                                                                          tip_radius_mm)]
-        fr = pm.frames[flange]
-        for gname, a, b, r_mm in pieces:
-            if b - a <= 1e-9:
-                continue
-            r = r_mm / 1000.0
-            placement = np.eye(4)
-            placement[:3, :3] = _rotation_z_to(axis)
-            placement[:3, 3] = axis * (a + b) / 2.0
-            se3 = fr.placement * pin.SE3(placement[:3, :3], placement[:3, 3])
-            # the capsule, caps included, spans [a, b] along the chord (when b - a >= 2 r)
-            go = pin.GeometryObject(gname, fr.parentJoint, flange, se3, coal.Capsule(r, max(0.0, b - a - 2.0 * r)))
-            cm.addGeometryObject(go)
+    fr = pm.frames[flange]
+    for gname, p0, p1, r_mm in torch_capsules_m(tcp, tip_length_mm, tip_radius_mm, nozzle_length_mm,
+                                               nozzle_radius_mm, torch_radius_mm):
+        seg = p1 - p0
+        length = float(np.linalg.norm(seg))
+        r = r_mm / 1000.0
+        placement = np.eye(4)
+        placement[:3, :3] = _rotation_z_to(seg / length)
+        placement[:3, 3] = 0.5 * (p0 + p1)
+        se3 = fr.placement * pin.SE3(placement[:3, :3], placement[:3, 3])
+        # the capsule, caps included, spans [p0, p1] (when its length is at least 2 r)
+        go = pin.GeometryObject(gname, fr.parentJoint, flange, se3, coal.Capsule(r, max(0.0, length - 2.0 * r)))
+        cm.addGeometryObject(go)
     inst = RobotInstance(
         name=name, model=model, pin_model=pm, pin_data=pm.createData(), collision_model=cm,
         collision_data=pin.GeometryData(cm), visual_model=vm,
@@ -343,6 +348,41 @@ def robot_instance_from_model(name: str, model: "RobotModel", world_from_root: n
         inst._q_index[pm.names[jid]] = (pm.idx_qs[jid], pm.nqs[jid], _joint_kind(pm, jid))
     inst.home_q = inst.q_from_values(home_urdf_deg(model))
     return inst
+
+
+def torch_capsules_m(tcp_in_flange: np.ndarray, tip_length_mm: float, tip_radius_mm: float,
+                     nozzle_length_mm: float, nozzle_radius_mm: float, neck_radius_mm: float
+                     ) -> list[tuple[str, np.ndarray, np.ndarray, float]]:
+    """The torch capsules of the module docstring: (name, start, end, radius_mm), start
+    and end (3,) in the flange frame in metres, from the TCP backwards; empty when the
+    TCP is at the flange."""
+    p_tcp = np.asarray(tcp_in_flange, float)[:3, 3]
+    if float(np.linalg.norm(p_tcp)) <= 1e-9:
+        return []
+    z = np.asarray(tcp_in_flange, float)[:3, 2]
+    # the TCP axis p - s z (s >= 0: behind the TCP) and the flange axis (0, 0, w):
+    # their nearest points (where a gooseneck's bend meets the straight body)
+    e = np.array([0.0, 0.0, 1.0])
+    a, b = float(np.dot(z, e)), 1.0
+    den = 1.0 - a * a
+    back, foot, gap = -1.0, None, float("inf")
+    if den > 1e-9:
+        # minimise |p - s z - w e|: s = (p·z - a p·e) / (1 - a²)
+        back = (float(np.dot(p_tcp, z)) - a * float(np.dot(p_tcp, e))) / den
+        foot = p_tcp - back * z
+        gap = float(np.hypot(foot[0], foot[1]))
+    del b
+    if back <= 0.0 or foot is None or gap > 0.005 or foot[2] < 0.0:
+        end, back = np.zeros(3), float(np.linalg.norm(p_tcp))
+        direction = -p_tcp / back
+    else:
+        end, direction = foot, -z
+    tip = min(tip_length_mm / 1000.0, back)
+    noz = min(tip + nozzle_length_mm / 1000.0, back)
+    out = [(TORCH_TIP, p_tcp, p_tcp + tip * direction, tip_radius_mm),
+           (TORCH_NOZZLE, p_tcp + tip * direction, p_tcp + noz * direction, nozzle_radius_mm),
+           (TORCH_NECK, p_tcp + noz * direction, end, neck_radius_mm)]
+    return [c for c in out if float(np.linalg.norm(c[2] - c[1])) > 1e-9]
 
 
 def robot_instances_from_cell(cell, robot_model, **torch) -> list[RobotInstance]:

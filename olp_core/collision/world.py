@@ -9,9 +9,10 @@ What is checked
 - **robot–block** (reason ``collision``): every collision geometry of the robot (URDF
   links and the torch) against every plate.
 - **torch-tip allowance**: the torch's last ``tip_length_mm`` (the ``torch_tip``
-  capsule, see :mod:`olp_core.collision.robot_instance`) may touch plates *at the
-  seam*: when the caller says the torch is at the seam (``at_seam=True``: a weld
-  teaching point, or a trajectory sample with the arc on) **and** the TCP lies within
+  capsule: the bare wire between the nozzle and the TCP, see
+  :mod:`olp_core.collision.robot_instance`) may touch plates *at the seam*: when the
+  caller says the torch is at the seam (``at_seam=True``: a weld teaching point, or a
+  trajectory sample with the arc on) **and** the TCP lies within
   ``tip_tolerance_mm`` of a plate surface. Such contacts are returned with
   ``accepted=True`` and never reported. Anywhere else a tip contact is a collision.
 - **self-collision** (reason ``self_collision``) between the robot's own geometries,
@@ -42,6 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from olp_core.collision.robot_instance import (
     TORCH_NECK,
+    TORCH_NOZZLE,
     TORCH_TIP,
     RobotInstance,
     robot_instance_from_model,
@@ -66,8 +68,11 @@ class CollisionOptions(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     torch_radius_mm: float = Field(default=12.0, gt=0, description="radius of the torch neck capsule")
-    tip_radius_mm: float = Field(default=8.0, gt=0, description="radius of the torch tip (nozzle) capsule")
-    tip_length_mm: float = Field(default=20.0, ge=0, description="length of the torch tip allowed to touch at the seam")
+    tip_radius_mm: float = Field(default=1.0, gt=0, description="radius of the torch tip capsule (the bare wire)")
+    tip_length_mm: float = Field(default=15.0, ge=0, description="length of the torch tip (wire stick-out, "
+                                 "contact tip to work) allowed to touch at the seam")
+    nozzle_radius_mm: float = Field(default=9.0, gt=0, description="radius of the gas nozzle capsule")
+    nozzle_length_mm: float = Field(default=60.0, ge=0, description="length of the gas nozzle")
     tip_tolerance_mm: float = Field(default=2.0, ge=0,
                                     description="the tip allowance holds while the TCP is this close to a plate")
     self_collision: bool = True
@@ -191,7 +196,8 @@ class CollisionWorld:
         opts = options or CollisionOptions()
         robots = [robot_instance_from_model(m.name, ctx.robot_model(m.model), world_from_mount(m),
                                             torch_radius_mm=opts.torch_radius_mm, tip_radius_mm=opts.tip_radius_mm,
-                                            tip_length_mm=opts.tip_length_mm) for m in ctx.cell.robots]
+                                            tip_length_mm=opts.tip_length_mm, nozzle_radius_mm=opts.nozzle_radius_mm,
+                                            nozzle_length_mm=opts.nozzle_length_mm) for m in ctx.cell.robots]
         return cls(ctx.state.block, robots, ctx.cell.placement, opts)
 
     def _robot_geoms(self, inst: RobotInstance) -> _RobotGeoms:
@@ -203,7 +209,8 @@ class CollisionWorld:
             geom = fcl_geometry_from_coal(go.geometry, f"robot {inst.name} geometry {go.name}")
             by_geom[id(geom)] = i
             objects.append(fcl.CollisionObject(geom, fcl.Transform()))
-            link = go.name if go.name in (TORCH_NECK, TORCH_TIP) else inst.pin_model.frames[go.parentFrame].name
+            link = go.name if go.name in (TORCH_NECK, TORCH_NOZZLE, TORCH_TIP) else \
+                inst.pin_model.frames[go.parentFrame].name
             labels.append(f"{inst.name}/{link}")
             joints.append(int(go.parentJoint))
             if go.name == TORCH_TIP:

@@ -17,6 +17,20 @@ The rule, per teaching point p (TCP position in {W}, mm) of a seam with torch di
    r to the rotation range (all from the job's ``cell.gantry``) and the model's own limits.
    When clamped, the arm makes up the difference (or the point is reported unreachable).
 
+**Per seam** (:meth:`GantryRule.seam_station`): a gantry should not move while the arc
+burns when the arm can reach the whole seam from one station. The seam's station is the
+rule above applied once: heading from the seam's *mean* torch direction (rule 1), the
+mount behind and above the middle of the seam's bounding box (rule 2). A seam the arm
+cannot follow from it is welded with the gantry *tracking* the TCP at that fixed heading
+(rule 2 per point, the heading never jumps along the seam).
+
+**Bridges**: each robot of the DSME model hangs from its own bridge (its own X axis) on
+shared rails, so two robots' bridges must never meet. ``zone_margin_mm`` (half the
+widest part that rides the rails along X: bridge and carriage) keeps the mount's X that
+far inside the robot's zone; neighbouring zones then keep the bridges apart, while the
+arms may still reach across a zone border (robot–robot contacts there are real and are
+checked).
+
 The defaults (standoff 1000 mm, height 1500 mm) put the DSME arm near the middle of its
 workspace for 45° fillet, vertical-seam and down-hand torch poses (all 64 test poses of
 ``docs/robots.md`` reachable, singularity measure ≥ 0.09).
@@ -46,6 +60,7 @@ class GantryRule:
     standoff_mm: float = 1000.0
     height_mm: float = 1500.0
     vertical_below: float = 0.25
+    zone_margin_mm: float = 0.0
 
     @classmethod
     def for_robot(cls, kin: "Kinematics", mount: "RobotMount | None" = None, cell: "Cell | None" = None,
@@ -60,7 +75,8 @@ class GantryRule:
             for i, (a, b) in enumerate(spans):
                 lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
         if mount is not None and mount.zone is not None:
-            lo[0], hi[0] = max(lo[0], mount.zone.x_min_mm), min(hi[0], mount.zone.x_max_mm)
+            margin = float(params.get("zone_margin_mm", 0.0))
+            lo[0], hi[0] = max(lo[0], mount.zone.x_min_mm + margin), min(hi[0], mount.zone.x_max_mm - margin)
         for i in range(4):
             if lo[i] > hi[i]:
                 from olp_core.errors import UserInputError
@@ -113,6 +129,22 @@ class GantryRule:
                     out = out + 360.0 * k
                     break
         return np.clip(out, lo, hi)
+
+    def seam_station(self, positions_mm, torches, previous_deg: float = 0.0) -> np.ndarray:
+        """The gantry station (4,) = x, y, z mm, r deg for a whole seam.
+
+        Parameters
+        ----------
+        positions_mm : (K, 3) the seam's TCP positions (weld points), mm, root frame.
+        torches : (K, 3) torch directions (tool z axes) at those points.
+        previous_deg : the heading so far (kept when the mean torch is near vertical).
+
+        Returns the station rule of the mean torch's heading at the middle of the
+        positions' bounding box, clamped to the ranges.
+        """
+        p = np.asarray(positions_mm, float).reshape(-1, 3)
+        mid = 0.5 * (p.min(axis=0) + p.max(axis=0))
+        return self.station(mid, self.heading_deg(torches, previous_deg))[0]
 
     def station(self, p_mm, heading_deg) -> np.ndarray:
         """Gantry joint values (K, 4) = x, y, z mm, r deg for TCP positions ``p_mm`` (K, 3)

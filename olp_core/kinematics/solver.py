@@ -26,6 +26,25 @@ if TYPE_CHECKING:
     from olp_core.robots import RobotModel
 
 
+def _memo_arm_base_pose(fk, size: int = 4096):
+    """``IkSolver.arm_base_pose`` remembered by the upstream (gantry) values: a gantry that
+    holds its station, or tracks at one heading, asks for the same few poses thousands of
+    times along a path (one Pinocchio FK each otherwise). Same results, bit for bit."""
+    cache: dict[bytes, np.ndarray] = {}
+
+    def arm_base_pose(q_ctrl) -> np.ndarray:
+        q = np.asarray(q_ctrl, float)
+        key = q.tobytes()
+        hit = cache.get(key)
+        if hit is None:
+            if len(cache) >= size:
+                cache.clear()
+            hit = cache[key] = fk(q)
+        return hit.copy()
+
+    return arm_base_pose
+
+
 class RobotSolver:
     """Kinematics of one robot of a cell, with poses in {W} (4×4, mm).
 
@@ -46,6 +65,8 @@ class RobotSolver:
                  singular_below: float = SINGULAR_BELOW, gantry_params: dict | None = None) -> None:
         self.kin: Kinematics = kinematics_for(robot)
         self.ik = IkSolver(self.kin, singular_below)
+        if self.kin.arm_offset:
+            self.ik.arm_base_pose = _memo_arm_base_pose(self.ik.arm_base_pose)  # type: ignore[method-assign]
         self.mount = mount
         self.gantry: GantryRule | None = None
         if self.kin.arm_offset == 4 and self.kin.prismatic[:3].all():
@@ -84,12 +105,23 @@ class RobotSolver:
         """TCP pose (4×4, mm) in {W} at controller values ``q``."""
         return self.world_base @ self.kin.fk(q)[1]
 
-    def gantry_values(self, t_world_tcp, previous_heading_deg: float = 0.0) -> np.ndarray | None:
-        """Gantry axis values (K, 4) for TCP poses (K, 4, 4) in {W} by the station rule
-        (headings continued from ``previous_heading_deg``); None for floor robots."""
+    def gantry_values(self, t_world_tcp, previous_heading_deg: float = 0.0, *, station=None,
+                      heading_deg: float | None = None) -> np.ndarray | None:
+        """Gantry axis values (K, 4) for TCP poses (K, 4, 4) in {W}; None for floor robots.
+
+        - ``station`` (4,) given (x, y, z mm, r deg): the gantry **holds** it for every
+          pose (a weld from one station, the arm alone moves);
+        - else ``heading_deg`` given: the gantry **tracks** the TCP by the station rule at
+          that fixed heading (no heading jumps along a seam);
+        - else the station rule per pose, headings continued from ``previous_heading_deg``.
+        """
         if self.gantry is None:
             return None
         t_root = self.base_world @ np.asarray(t_world_tcp, float).reshape(-1, 4, 4)
+        if station is not None:
+            return np.broadcast_to(np.asarray(station, float)[:4], (len(t_root), 4)).copy()
+        if heading_deg is not None:
+            return self.gantry.station(t_root[:, :3, 3], float(heading_deg))
         h = self.gantry.headings_for_poses(t_root, previous_heading_deg)
         return self.gantry.station(t_root[:, :3, 3], h)
 
@@ -107,9 +139,11 @@ class RobotSolver:
                 q_near = np.concatenate([ups, np.asarray(q_near, float)[4:]])
         return self.ik.solve(self.base_world @ t, q_near, ups)
 
-    def solve_chain(self, t_world_tcp, q_start) -> tuple[np.ndarray, list[UnreachableError | None]]:
+    def solve_chain(self, t_world_tcp, q_start, *, station=None, heading_deg: float | None = None
+                    ) -> tuple[np.ndarray, list[UnreachableError | None]]:
         """Solve poses (K, 4, 4) in {W} one after the other, each nearest the previous
         solution (the first nearest ``q_start``; gantry headings continue from its).
+        ``station``/``heading_deg``: the gantry mode of :meth:`gantry_values`.
 
         Returns ``q`` (K, n) controller values (NaN rows where unreachable) and a list of
         K entries: None or the :class:`UnreachableError` of that pose. Vectorised over
@@ -119,7 +153,8 @@ class RobotSolver:
         kin = self.kin
         t = np.asarray(t_world_tcp, float).reshape(-1, 4, 4)
         k = len(t)
-        ups = self.gantry_values(t, float(np.asarray(q_start)[3])) if self.gantry is not None else None
+        ups = (self.gantry_values(t, float(np.asarray(q_start)[3]), station=station, heading_deg=heading_deg)
+               if self.gantry is not None else None)
         q_out = np.full((k, kin.n), np.nan)
         errs: list[UnreachableError | None] = [None] * k
         if self.ik.analytic is None:
@@ -168,9 +203,11 @@ class RobotSolver:
             q_out[i] = prev = chosen
         return q_out, errs
 
-    def track_path(self, t_world_tcp, q_start, singular_stride: int = 8
-                   ) -> tuple[np.ndarray, int | None, UnreachableError | None]:
+    def track_path(self, t_world_tcp, q_start, singular_stride: int = 8, *, station=None,
+                   heading_deg: float | None = None) -> tuple[np.ndarray, int | None, UnreachableError | None]:
         """Follow a dense path of TCP poses (K, 4, 4) in {W} on one IK branch.
+        ``station``/``heading_deg``: the gantry mode of :meth:`gantry_values` (default:
+        the station rule per pose).
 
         The first pose takes the branch nearest ``q_start``; each next pose the branch
         nearest the previous one (all neighbour pairs compared at once), revolute arm
@@ -189,7 +226,8 @@ class RobotSolver:
             bad = [i for i, e in enumerate(errs) if e is not None]
             return q, (bad[0] if bad else None), (errs[bad[0]] if bad else None)
         q0 = np.asarray(q_start, float)
-        ups = self.gantry_values(t, float(q0[3])) if self.gantry is not None else None
+        ups = (self.gantry_values(t, float(q0[3]), station=station, heading_deg=heading_deg)
+               if self.gantry is not None else None)
         cand, status = self.ik.candidates_batch(self.base_world @ t, ups, q_ref=q0)
         valid = status >= 0
         off = kin.arm_offset

@@ -126,6 +126,10 @@ class CartesianMove(Move):
     accel_mm_s2, rot_speed_deg_s, rot_accel_deg_s2 : TCP limits of the profile.
     path_step_mm, path_step_deg : IK grid spacing.
     exact : solve IK at every requested time (True) or interpolate the grid (False).
+    station, heading_deg : gantry robots only: hold the gantry at ``station`` (4,) =
+        x, y, z mm, r deg during the move, or track the TCP at the fixed heading
+        ``heading_deg``; neither: the station rule per pose
+        (:meth:`~olp_core.kinematics.solver.RobotSolver.gantry_values`).
 
     Raises
     ------
@@ -137,12 +141,15 @@ class CartesianMove(Move):
     def __init__(self, solver: "RobotSolver", q0, target, speed_mm_s: float, *, via=None,
                  vmax=None, amax=None, accel_mm_s2: float = 2000.0, rot_speed_deg_s: float = 180.0,
                  rot_accel_deg_s2: float = 720.0, path_step_mm: float = 1.0,
-                 path_step_deg: float = 0.5, exact: bool = True) -> None:
+                 path_step_deg: float = 0.5, exact: bool = True, station=None,
+                 heading_deg: float | None = None) -> None:
         if not speed_mm_s > 0:
             raise ValueError(f"speed_mm_s must be positive, not {speed_mm_s}")
         self.solver = solver
         self.kind = "linear" if via is None else "circular"
         self.exact = exact
+        self.gantry_mode = {"station": None if station is None else np.asarray(station, float)[:4].copy(),
+                            "heading_deg": heading_deg}
         kin = solver.kin
         self.vmax = kin.vmax if vmax is None else np.asarray(vmax, float)
         self.amax = kin.amax if amax is None else np.asarray(amax, float)
@@ -236,7 +243,7 @@ class CartesianMove(Move):
 
     def _solve_grid(self, s) -> np.ndarray:
         poses = self.poses_at_s(s)
-        q, bad, err = self.solver.track_path(poses, self.q_start)
+        q, bad, err = self.solver.track_path(poses, self.q_start, **self.gantry_mode)
         if err is not None:
             p = poses[bad, :3, 3]
             raise UnreachableError(f"{self.kind} move: {err} at {100 * s[bad]:.1f} % of the path "
@@ -273,7 +280,7 @@ class CartesianMove(Move):
         poses = self.poses_at_s(s)
         ups = None
         if solver.gantry is not None:
-            ups = solver.gantry_values(poses, float(self.q_start[3]))
+            ups = solver.gantry_values(poses, float(self.q_start[3]), **self.gantry_mode)
         cand, status = solver.ik.candidates_batch(solver.base_world @ poses, ups, q_ref=ref)
         from olp_core.kinematics.ik import nearness_key
 

@@ -60,15 +60,29 @@ class MotionPlanner:
         """Synchronised joint move between controller configurations."""
         return JointMove(q0, q1, self.vmax, self.amax, speed_pct)
 
-    def linear(self, q0, target, speed_mm_s: float) -> CartesianMove:
-        """Linear TCP move from the TCP at ``q0`` to ``target`` (4×4, mm, {W})."""
-        return CartesianMove(self.solver, q0, target, speed_mm_s, vmax=self.vmax, amax=self.amax,
-                             **self.cart)
+    def _gantry(self, q0, hold_gantry: bool, heading_deg: float | None) -> dict:
+        if self.solver.gantry is None:
+            return {}
+        if hold_gantry:
+            return {"station": np.asarray(q0, float)[:4]}
+        return {"heading_deg": heading_deg}
 
-    def circular(self, q0, via, target, speed_mm_s: float) -> CartesianMove:
-        """Circular TCP move from the TCP at ``q0`` through ``via`` to ``target`` ({W})."""
+    def linear(self, q0, target, speed_mm_s: float, *, hold_gantry: bool = False,
+               heading_deg: float | None = None) -> CartesianMove:
+        """Linear TCP move from the TCP at ``q0`` to ``target`` (4×4, mm, {W}).
+
+        Gantry robots: ``hold_gantry`` keeps the gantry axes at ``q0``'s (the arm alone
+        moves); ``heading_deg`` makes the gantry track the TCP at that fixed heading;
+        neither: the station rule per pose."""
+        return CartesianMove(self.solver, q0, target, speed_mm_s, vmax=self.vmax, amax=self.amax,
+                             **self.cart, **self._gantry(q0, hold_gantry, heading_deg))
+
+    def circular(self, q0, via, target, speed_mm_s: float, *, hold_gantry: bool = False,
+                 heading_deg: float | None = None) -> CartesianMove:
+        """Circular TCP move from the TCP at ``q0`` through ``via`` to ``target`` ({W});
+        gantry options as :meth:`linear`."""
         return CartesianMove(self.solver, q0, target, speed_mm_s, via=via, vmax=self.vmax, amax=self.amax,
-                             **self.cart)
+                             **self.cart, **self._gantry(q0, hold_gantry, heading_deg))
 
 
 class Dwell(Move):
@@ -114,7 +128,7 @@ class TrajectoryRecorder:
         t0 = self.time_s
         js = []
         j = self._next
-        while self._setpoint_of_sample(j) <= n1:
+        while j * self.sample_dt <= n1 * self.dt + 1e-9:  # samples up to the end of this move
             js.append(j)
             j += 1
         if js:

@@ -20,7 +20,9 @@ Arm (mm): mount → J2 axis 450 down and 150 out; upper arm 700; elbow offset 12
 forearm 750 to the wrist centre; wrist → flange 100. Reach to the wrist centre
 150 + 700 + √(750² + 120²) ≈ 1610 mm. Joint axes as a FANUC-type arm (J1 +z, J2 +y,
 J3 −y, J4 −x, J5 −y, J6 −x in the hanging arm's frame). Torch: straight 22° gooseneck,
-TCP (−65, 0, 420) mm, P = −22° from the flange, as the FANUC model's.
+TCP (−65, 0, 420) mm, P = −22° from the flange, as the FANUC model's. The torch: a Ø56 body 260 mm
+along the flange axis, then along the TCP's z axis (which passes through the body's end)
+a Ø25 neck, a Ø18 × 60 mm gas nozzle and 15 mm of bare wire (contact tip to work).
 
 Link names (stable; the scene exporter prefixes them with the robot name):
 ``base_link`` (= {W}), ``gantry_bridge``, ``gantry_carriage``, ``gantry_column``,
@@ -42,6 +44,15 @@ R = math.radians
 TCP_TORCH = (-65.0, 0.0, 420.0, 0.0, -22.0, 0.0)
 """TCP (x, y, z) mm, (w, p, r) deg relative to the flange: a 22° gooseneck MIG torch."""
 
+NECK_RADIUS_MM = 12.5
+"""Gooseneck radius (Ø25), mm."""
+NOZZLE_RADIUS_MM = 9.0
+"""Gas nozzle radius (Ø18, within the Ø16–20 of MIG nozzles), mm."""
+NOZZLE_LENGTH_MM = 60.0
+"""Length of the gas nozzle, mm."""
+STICKOUT_MM = 15.0
+"""Contact-tip-to-work distance: bare wire between the nozzle and the TCP, mm."""
+
 ACCEL_TIME_S = 0.5
 """Assumed time for each axis to reach its top speed, s."""
 
@@ -52,8 +63,19 @@ def _gantry_arm_spec(name: str) -> RobotSpec:
     d1, a1, a2, a3, d4, d6 = 0.450, 0.150, 0.700, 0.120, 0.750, 0.100
     x_t, y_t, z_t = (c / 1000.0 for c in TCP_TORCH[:3])
     w_t, p_t, r_t = (R(c) for c in TCP_TORCH[3:])
+    # the torch: a straight body along the flange axis, then the gooseneck and the
+    # nozzle along the TCP's z axis (which passes through the body's end); the last
+    # STICKOUT_MM before the TCP is bare wire (the collision check models it itself)
     neck0 = (0.0, 0.0, 0.26)
-    neck1 = (x_t * 0.9, 0.0, neck0[2] + (z_t - neck0[2]) * 0.9)
+    axis = tuple((t - n) for t, n in zip((x_t, y_t, z_t), neck0))
+    length = math.sqrt(sum(a * a for a in axis))
+
+    def on_axis(back_mm: float) -> tuple[float, float, float]:
+        f = 1.0 - back_mm / 1000.0 / length
+        return tuple(n + f * a for n, a in zip(neck0, axis))  # type: ignore[return-value]
+
+    neck1 = on_axis(STICKOUT_MM + NOZZLE_LENGTH_MM)
+    nozzle1 = on_axis(STICKOUT_MM)
     links, joints = gantry_links_joints("arm_base")  # the shared gantry (olp_core.kinematics.gantry_urdf)
     links += [
         # arm base: hanging (z down); the J1 housing
@@ -66,8 +88,9 @@ def _gantry_arm_spec(name: str) -> RobotSpec:
         LinkSpec("link_5", 7.0, (Box((0.13, 0.11, 0.12), (0.0, 0.0, 0.0)),), "orange"),
         LinkSpec("link_6", 1.0, (cylinder_between((-0.03, 0.0, 0.0), (0.0, 0.0, 0.0), 0.05),), "dark"),
         LinkSpec("flange"),
-        LinkSpec("torch", 3.0, (Cylinder(0.028, 0.26, (0.0, 0.0, 0.13)), cylinder_between(neck0, neck1, 0.012)),
-                 "dark"),
+        LinkSpec("torch", 3.0, (Cylinder(0.028, 0.26, (0.0, 0.0, 0.13)),
+                                cylinder_between(neck0, neck1, NECK_RADIUS_MM / 1000.0),
+                                cylinder_between(neck1, nozzle1, NOZZLE_RADIUS_MM / 1000.0)), "dark"),
         LinkSpec("tcp"),
     ]
     axes = [(0, 0, 1), (0, 1, 0), (0, -1, 0), (-1, 0, 0), (0, -1, 0), (-1, 0, 0)]

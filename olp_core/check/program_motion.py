@@ -1,0 +1,513 @@
+"""Simulating a planned :class:`~olp_core.domain.NeutralProgram` on one robot.
+
+The checker runs the programs the writers write (:func:`olp_core.planning.plan_programs`):
+home, via points, approach, touch sensing, the weld path, retreat, via points, home.
+Each step becomes a move of :class:`~olp_core.motion.planner.MotionPlanner`:
+
+- ``home``: a joint move to the robot's home configuration.
+- ``move_joint`` to a via point: a joint move. For a gantry robot the via configuration
+  is the configuration of the seam point below it (the previous retreat, or the next
+  approach) with the gantry's Z axis raised by the height difference, so the torch
+  rises or sinks vertically with the arm pose unchanged; the traverse between the two
+  via points is a joint move at the safe height. Where the Z axis cannot rise that far
+  (or for a floor robot) the via point is solved by IK, nearest the previous pose.
+- ``move_joint`` to an approach point: a joint move to the configuration chosen for the
+  whole seam (below).
+- ``move_linear`` / ``move_circular``: Cartesian moves at their speeds.
+- ``touch`` is simulated as a linear search move at its speed to the **nominal contact
+  point** (where the search ray meets the plate through the seam's entry point, whose
+  normal is the search direction, i.e. the CAD position of the plate), ``shift`` as the
+  relative linear move. A real search stops where the plate really is; the nominal
+  contact is what the CAD data predicts.
+- ``arc_on``/``arc_off`` switch the arc flag of the following moves.
+
+**One configuration per seam.** Before a seam's first move the simulator chooses, for the
+whole seam (approach → touch → weld → retreat):
+
+1. the gantry mode: ``hold`` — the gantry stands still at the seam's station
+   (:meth:`~olp_core.kinematics.gantry.GantryRule.seam_station`) and the arm alone welds;
+   when the arm cannot follow the seam from there, ``track`` — the gantry follows the TCP at
+   the station's fixed heading. Floor robots have one mode.
+2. the IK branch and the turns of the wrist joints (J4/J6 ± 360° where the range allows)
+   at the approach point: candidates nearest the previous configuration first, each
+   tried by planning every Cartesian move of the seam from it; the first whose moves
+   all stay inside the joint limits, away from singularities and without branch jumps
+   wins. A hole that winds J6 by 360° thus starts at the turn that leaves room for the
+   whole circle.
+
+A seam no candidate can weld is reported (``path:<from>-<to>`` with the reason of the
+attempt that got farthest) and simulated with joint moves in place of the Cartesian
+moves that fail, so the simulation goes on.
+
+Units: mm, mm/s, degrees, % of maximum joint speed; joint values in the controller
+convention (deg, mm for the gantry axes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from olp_core.errors import UnreachableError
+from olp_core.kinematics.poses import pose_from_xyzwpr
+
+if TYPE_CHECKING:
+    from olp_core.domain import NeutralProgram, Seam, Step
+    from olp_core.kinematics.solver import RobotSolver
+    from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder
+
+CONTACT_KINDS = frozenset({"weld", "touch", "to_start", "from_end"})
+"""Motion labels during which the torch tip may touch the plates at the seam (the
+collision check's tip allowance): welding, touch sensing, and the last/first millimetres
+of the linear moves onto and off the seam."""
+
+
+def pose_of_point(pt) -> np.ndarray:
+    """4×4 pose (mm) in {W} of a :class:`~olp_core.domain.ProgramPoint` or teaching point."""
+    return pose_from_xyzwpr(np.array([*pt.position, *pt.rpy_deg], float))
+
+
+@dataclass
+class _Motion:
+    """One planned motion of a seam block: the step, the move and its label."""
+
+    label: str
+    move: Any
+    arc: bool
+    names: tuple[str, str]
+
+
+@dataclass
+class SeamResult:
+    """What simulating one seam gave: ``motions`` to record, the chosen ``mode``
+    (``hold``/``track``/``floor``/``fallback``), the approach configuration and issues."""
+
+    seam: str
+    motions: list[_Motion]
+    mode: str
+    q_approach: np.ndarray
+    issues: list[tuple[str, UnreachableError]] = field(default_factory=list)
+    candidates_tried: int = 0
+
+
+def blocks_of_program(program: "NeutralProgram") -> list[tuple[str, Any]]:
+    """The program's steps grouped: ``("home", step)``, ``("via", [steps])`` and
+    ``("seam", (seam id, [steps]))`` in order."""
+    out: list[tuple[str, Any]] = []
+    for st in program.steps:
+        if st.kind == "home":
+            out.append(("home", st))
+        elif st.seam is None:
+            if out and out[-1][0] == "via":
+                out[-1][1].append(st)
+            else:
+                out.append(("via", [st]))
+        else:
+            if out and out[-1][0] == "seam" and out[-1][1][0] == st.seam:
+                out[-1][1][1].append(st)
+            else:
+                out.append(("seam", (st.seam, [st])))
+    return out
+
+
+class ProgramSimulator:
+    """Turns one robot's neutral program into moves (see the module docstring).
+
+    Parameters
+    ----------
+    solver : RobotSolver
+    planner : MotionPlanner
+    seams : dict of seam id → Seam (for the stations and the point names).
+    max_candidates : most approach configurations tried per gantry mode.
+    """
+
+    def __init__(self, solver: "RobotSolver", planner: "MotionPlanner", seams: dict[str, "Seam"],
+                 max_candidates: int = 24, stations_mm: list[tuple[float, float]] | None = None) -> None:
+        self.solver = solver
+        self.planner = planner
+        self.seams = seams
+        self.max_candidates = max_candidates
+        self.base_rule = solver.gantry
+        self.stations_mm = list(stations_mm) if stations_mm else []
+
+    # ------------------------------------------------------------------ seam planning
+    def _rules(self):
+        """The gantry rules tried per seam: each (standoff, height) of ``stations_mm`` in
+        order (the mount high above and close behind the seam first: the elbow stays
+        high above the plates), then the solver's own rule."""
+        from dataclasses import replace
+
+        rules = [replace(self.base_rule, standoff_mm=float(a), height_mm=float(b)) for a, b in self.stations_mm]
+        if not any(r == self.base_rule for r in rules):
+            rules.append(self.base_rule)
+        return rules
+
+    def _station_modes(self, seam_id: str, steps: list["Step"], program, q_ref) -> list[tuple[str, dict]]:
+        s = self.solver
+        if s.gantry is None:
+            return [("floor", {})]
+        pts = [program.point(st.point) for st in steps if st.kind in ("move_linear", "move_circular") and
+               program.point(st.point).role in ("start", "mid", "end", "via")]
+        poses = np.array([pose_of_point(p) for p in pts]) if pts else np.array(
+            [pose_of_point(program.point(steps[0].point))])
+        root = s.base_world @ poses
+        station = s.gantry.seam_station(root[:, :3, 3], root[:, :3, 2], float(q_ref[3]))
+        return [("hold", {"station": station}), ("track", {"heading_deg": float(station[3])})]
+
+    def _approach_candidates(self, t_app: np.ndarray, gantry: dict, q_ref: np.ndarray) -> np.ndarray:
+        """Configurations (m, n) reaching the approach pose with the mode's gantry values,
+        inside the limits and away from singularities, nearest ``q_ref`` first."""
+        from olp_core.kinematics.ik import nearness_key
+
+        s = self.solver
+        ups = s.gantry_values(t_app[None], float(q_ref[3]), **gantry) if s.gantry is not None else None
+        if s.ik.analytic is None:
+            try:
+                return s.solve(t_app, q_ref).q[: self.max_candidates]
+            except UnreachableError:
+                return np.zeros((0, s.n))
+        cand, status = s.ik.candidates_batch(s.base_world @ t_app[None], ups)
+        c = cand[0][(status[0] == 0) & s.within_limits(cand[0])]
+        if len(c) == 0:
+            return c
+        ref = q_ref if ups is None else np.concatenate([ups[0], q_ref[4:]])
+        c = c[np.argsort(nearness_key(c, ref, s.kin.vmax), kind="stable")]
+        sig = np.array([s.kin.singularity_measure(x) for x in c[: self.max_candidates]])
+        return c[: self.max_candidates][sig >= s.ik.singular_below]
+
+    def _seam_motions(self, seam_id: str, steps: list["Step"], program, q0: np.ndarray, gantry: dict
+                      ) -> tuple[list[_Motion], int, UnreachableError | None]:
+        """Plan the seam's Cartesian moves from the approach configuration ``q0``;
+        returns the motions, how many moves succeeded and the first error."""
+        pl = self.planner
+        hold = "station" in gantry
+        heading = gantry.get("heading_deg")
+        names = _PointNames(self.seams.get(seam_id))
+        out: list[_Motion] = []
+        q = q0
+        arc = False
+        entry = _entry_pose(steps, program)
+        cur_name = names.of(program.point(steps[0].point))
+        pose_now = pose_of_point(program.point(steps[0].point))
+        k_arc_off = max([i for i, st in enumerate(steps) if st.kind == "arc_off"], default=len(steps))
+        done = 0
+        for i, st in enumerate(steps[1:], start=1):
+            try:
+                if st.kind == "arc_on":
+                    arc = True
+                    continue
+                if st.kind == "arc_off":
+                    arc = False
+                    continue
+                if st.kind in ("move_linear", "move_circular"):
+                    p = program.point(st.point)
+                    target = pose_of_point(p)
+                    nm = names.of(p)
+                    if st.kind == "move_circular":
+                        mv = pl.circular(q, pose_of_point(program.point(st.via)), target, st.speed_mm_s,
+                                         hold_gantry=hold, heading_deg=heading)
+                    else:
+                        mv = pl.linear(q, target, st.speed_mm_s, hold_gantry=hold, heading_deg=heading)
+                    if arc:
+                        label = "weld"
+                    elif p.role == "start":
+                        label = "to_start"
+                    elif i > k_arc_off:
+                        label = "from_end"
+                    else:
+                        label = "approach"
+                elif st.kind == "touch":
+                    d = np.asarray(st.direction, float)
+                    dist = float(np.dot(entry[:3, 3] - pose_now[:3, 3], d))
+                    dist = min(max(dist, 0.0), float(st.distance_mm or dist))
+                    target = pose_now.copy()
+                    target[:3, 3] = pose_now[:3, 3] + dist * d
+                    nm = "touch"
+                    mv = pl.linear(q, target, st.speed_mm_s, hold_gantry=hold, heading_deg=heading)
+                    label = "touch"
+                elif st.kind == "shift":
+                    target = pose_now.copy()
+                    target[:3, 3] = pose_now[:3, 3] + np.asarray(st.offset_mm, float)
+                    nm = "touch"
+                    mv = pl.linear(q, target, st.speed_mm_s, hold_gantry=hold, heading_deg=heading)
+                    label = "touch"
+                else:  # a joint move inside a seam block (not produced by the planner)
+                    p = program.point(st.point)
+                    target, nm = pose_of_point(p), names.of(p)
+                    qs, errs = self.solver.solve_chain(target[None], q, **gantry)
+                    if errs[0] is not None:
+                        raise errs[0]
+                    mv = pl.joint(q, qs[0], st.speed_pct or 100.0)
+                    label = "travel"
+            except UnreachableError as e:
+                e.names = (cur_name, nm)  # type: ignore[attr-defined]
+                return out, done, e
+            out.append(_Motion(label, mv, arc, (cur_name, nm)))
+            q = mv.q_end
+            pose_now, cur_name = target, nm
+            done += 1
+        return out, done, None
+
+    def plan_seam(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray) -> SeamResult:
+        """Choose the gantry mode and the approach configuration for one seam block
+        (``steps[0]`` is the ``move_joint`` to the approach) and plan its moves."""
+        app = program.point(steps[0].point)
+        t_app = pose_of_point(app)
+        best: tuple[int, UnreachableError, str, np.ndarray] | None = None
+        tried = 0
+        names = _PointNames(self.seams.get(seam_id))
+        pts = [program.point(st.point) for st in steps if st.point is not None]
+        poses = np.array([pose_of_point(p) for p in pts])
+        rules = self._rules() if self.solver.gantry is not None else [None]
+        try:
+            for rule in rules:
+                if rule is not None:
+                    self.solver.gantry = rule
+                for mode, gantry in self._station_modes(seam_id, steps, program, q_ref):
+                    res, best, tried = self._try_mode(seam_id, steps, program, q_ref, t_app, mode, gantry, pts,
+                                                      poses, names, best, tried)
+                    if res is not None:
+                        return res
+        finally:
+            if self.base_rule is not None:
+                self.solver.gantry = self.base_rule
+        return self._fallback(seam_id, steps, program, q_ref, best, tried)
+
+    def _try_mode(self, seam_id, steps, program, q_ref, t_app, mode, gantry, pts, poses, names, best, tried):
+        """Try one gantry mode: every point solvable, then the approach candidates in turn."""
+        # every teaching point must have a solution with this gantry mode at all
+        _, errs = self.solver.solve_chain(poses, q_ref, **gantry)
+        bad = [i for i, e in enumerate(errs) if e is not None]
+        if bad:
+            if best is None:
+                e = errs[bad[0]]
+                e.names = (names.of(pts[max(0, bad[0] - 1)]), names.of(pts[bad[0]]))  # type: ignore[attr-defined]
+                best = (-1, e, mode, q_ref)
+            return None, best, tried
+        cands = self._approach_candidates(t_app, gantry, q_ref)
+        for q0 in cands:
+            tried += 1
+            motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
+            if err is None:
+                return SeamResult(seam_id, motions, mode, q0, candidates_tried=tried), best, tried
+            if best is None or done > best[0]:
+                best = (done, err, mode, q0)
+        return None, best, tried
+
+    def _fallback(self, seam_id, steps, program, q_ref, best, tried) -> SeamResult:
+        """No candidate welds the whole seam: report, then simulate with the station
+        rule per point and joint moves where a Cartesian move fails."""
+        s, pl = self.solver, self.planner
+        issues: list[tuple[str, UnreachableError]] = []
+        names = _PointNames(self.seams.get(seam_id))
+        app = program.point(steps[0].point)
+        if best is None:
+            try:
+                sol = s.solve(pose_of_point(app), q_ref)
+                q_app = sol.best
+            except UnreachableError as e:
+                return SeamResult(seam_id, [], "unreachable", q_ref, [(names.of(app), e)], tried)
+            issues.append((f"path:{names.of(app)}-{names.of(app)}",
+                           UnreachableError("no configuration at the approach point can start the seam", "singular")))
+        else:
+            done, err, mode, q_app = best
+            a, b = getattr(err, "names", ("?", "?"))
+            issues.append((f"path:{a}-{b}", err))
+            if done < 0:  # no mode reached every point: start from the station rule's solution
+                try:
+                    q_app = s.solve(pose_of_point(app), q_ref).best
+                except UnreachableError as e:
+                    return SeamResult(seam_id, [], "unreachable", q_ref, [(names.of(app), e)], tried)
+        motions: list[_Motion] = []
+        q = q_app
+        arc = False
+        cur = names.of(app)
+        pose_now = pose_of_point(app)
+        entry = _entry_pose(steps, program)
+        for st in steps[1:]:
+            if st.kind in ("arc_on", "arc_off"):
+                arc = st.kind == "arc_on"
+                continue
+            if st.kind in ("touch", "shift"):
+                continue  # not simulated for a seam that cannot be welded anyway
+            p = program.point(st.point)
+            target, nm = pose_of_point(p), names.of(p)
+            try:
+                mv = (pl.circular(q, pose_of_point(program.point(st.via)), target, st.speed_mm_s)
+                      if st.kind == "move_circular" else pl.linear(q, target, st.speed_mm_s or 100.0))
+            except UnreachableError:
+                qs, errs = s.solve_chain(target[None], q)
+                if errs[0] is not None:
+                    continue
+                mv = pl.joint(q, qs[0], 100.0)
+            motions.append(_Motion("weld" if arc else "approach", mv, arc, (cur, nm)))
+            q, cur, pose_now = mv.q_end, nm, target
+        del entry, pose_now
+        return SeamResult(seam_id, motions, "fallback", q_app, issues, tried)
+
+    # ------------------------------------------------------------------ vias
+    def via_configuration(self, point, q_below: np.ndarray, q_prev: np.ndarray) -> np.ndarray | None:
+        """The configuration of a via point above the seam point reached at ``q_below``:
+        the gantry's Z raised by the height difference (arm pose unchanged), or IK
+        nearest ``q_prev`` when that is beyond the Z range / for floor robots; None
+        when unreachable."""
+        s = self.solver
+        t = pose_of_point(point)
+        if s.gantry is not None:
+            tcp = s.tcp_world(q_below)
+            dz = float(t[2, 3] - tcp[2, 3])
+            q = np.asarray(q_below, float).copy()
+            q[2] += dz
+            if (s.within_limits(q) and np.allclose(s.tcp_world(q)[:3, 3], t[:3, 3], atol=0.5)
+                    and np.allclose(s.tcp_world(q)[:3, :3], t[:3, :3], atol=1e-3)):
+                return q
+        try:
+            return s.solve(t, q_prev).best
+        except UnreachableError:
+            return None
+
+
+class _PointNames:
+    """Names of a seam's teaching points as issues use them (approach, start, mid1,
+    via1, end, retreat), looked up by position and orientation (0.1 mm / 0.1°)."""
+
+    def __init__(self, seam: "Seam | None") -> None:
+        self.by_key: dict[tuple, str] = {}
+        if seam is None:
+            return
+        counts: dict[str, int] = {}
+        for tp in seam.points:
+            if tp.role in ("start", "end"):
+                name = tp.role
+            else:
+                counts[tp.role] = counts.get(tp.role, 0) + 1
+                name = f"{tp.role}{counts[tp.role]}"
+            self.by_key.setdefault(_key(tp), name)
+        self.by_key.setdefault(_key(seam.approach), "approach")
+        self.by_key.setdefault(_key(seam.retreat), "retreat")
+
+    def of(self, pt) -> str:
+        return self.by_key.get(_key(pt), pt.role if pt.role != "approach" else "touch_start")
+
+
+def _key(pt) -> tuple:
+    return (tuple(round(float(x), 1) + 0.0 for x in pt.position), tuple(round(float(x), 1) + 0.0 for x in pt.rpy_deg))
+
+
+def _entry_pose(steps, program) -> np.ndarray:
+    """Pose of the seam's first weld point (the target of the move to ``start``)."""
+    for st in steps:
+        if st.kind == "move_linear" and program.point(st.point).role == "start":
+            return pose_of_point(program.point(st.point))
+    return pose_of_point(program.point(steps[0].point))
+
+
+def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.ndarray,
+                   recorder: "TrajectoryRecorder") -> dict[str, Any]:
+    """Simulate ``program`` from ``home`` into ``recorder``.
+
+    Returns ``{"labels": {line: (seam, label)}, "seams": [SeamResult], "contact_lines":
+    set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...]}``.
+    """
+    pl = sim.planner
+    labels: dict[int, tuple[str | None, str]] = {}
+    moves: dict[int, Any] = {}
+    contact: set[int] = set()
+    results: list[SeamResult] = []
+    slowdowns: list[dict] = []
+    weld_s = 0.0
+    line = 0
+    q = np.asarray(home, float)
+
+    def add(move, label: str, seam: str | None, arc: bool = False) -> None:
+        nonlocal line, q
+        line += 1
+        labels[line] = (seam, label)
+        moves[line] = move
+        if label in CONTACT_KINDS:
+            contact.add(line)
+        recorder.add(move, arc_on=arc, line=line, seam=seam)
+        q = move.q_end
+
+    blocks = blocks_of_program(program)
+    prev_seam_end: np.ndarray | None = None
+    for bi, (kind, val) in enumerate(blocks):
+        if kind == "home":
+            add(pl.joint(q, home, val.speed_pct or 100.0), "home", None)
+            prev_seam_end = None
+            continue
+        if kind == "via":
+            nxt = blocks[bi + 1] if bi + 1 < len(blocks) else None
+            plan = None
+            if nxt is not None and nxt[0] == "seam":
+                sid, steps = nxt[1]
+                plan = sim.plan_seam(sid, steps, program, q)
+                results.append(plan)
+                nxt_steps = steps
+            for vi, st in enumerate(val):
+                pt = program.point(st.point)
+                above_prev = prev_seam_end is not None and vi == 0
+                if not above_prev and plan is not None and plan.mode == "unreachable":
+                    continue
+                if above_prev:
+                    qv = sim.via_configuration(pt, q, q)
+                elif plan is not None:
+                    qv = sim.via_configuration(pt, plan.q_approach, q)
+                else:
+                    qv = sim.via_configuration(pt, q, q)
+                if qv is None:
+                    continue
+                add(pl.joint(q, qv, st.speed_pct or 100.0), "via", None)
+            if plan is not None and plan.mode == "unreachable":
+                blocks[bi + 1] = ("done", None)
+            elif plan is not None:
+                val_plan = plan
+                sid = val_plan.seam
+                add(pl.joint(q, val_plan.q_approach, nxt_steps[0].speed_pct or 100.0), "travel", sid)
+                for m in val_plan.motions:
+                    add(m.move, m.label, sid, m.arc)
+                    if m.arc:
+                        weld_s += m.move.duration_s
+                    sd = float(getattr(m.move, "slowdown", 1.0))
+                    if sd > 1.0 + 1e-9:
+                        slowdowns.append({"seam": sid, "motion": f"{m.names[0]}-{m.names[1]}",
+                                          "factor": round(sd, 4)})
+                prev_seam_end = q
+                blocks[bi + 1] = ("done", None)
+            continue
+        if kind == "seam":  # a seam without via points before it (not produced by the planner)
+            sid, steps = val
+            plan = sim.plan_seam(sid, steps, program, q)
+            results.append(plan)
+            add(pl.joint(q, plan.q_approach, steps[0].speed_pct or 100.0), "travel", sid)
+            for m in plan.motions:
+                add(m.move, m.label, sid, m.arc)
+                if m.arc:
+                    weld_s += m.move.duration_s
+            prev_seam_end = q
+    return {"labels": labels, "seams": results, "contact_lines": contact, "weld_s": weld_s,
+            "slowdowns": slowdowns, "moves": moves}
+
+
+def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0.005) -> np.ndarray:
+    """TCP poses (K, 4, 4) in {W}, mm, of a recorded trajectory's samples that belong to
+    Cartesian moves (from each move's own path: no FK), NaN elsewhere.
+
+    ``moves`` maps program line → the move recorded on it; sample k holds the setpoint of
+    tick ``floor(k·dt / 5 ms)`` (:class:`~olp_core.motion.planner.TrajectoryRecorder`)."""
+    k = len(traj.positions)
+    out = np.full((k, 4, 4), np.nan)
+    line = np.asarray(traj.line, int)
+    t0 = {int(seg.line): float(seg.t0_s) for seg in traj.segments}
+    ticks = np.floor(np.arange(k) * traj.dt_s / interpolation_s + 1e-9) * interpolation_s
+    for ln, mv in moves.items():
+        if not hasattr(mv, "poses_at_s") or ln not in t0:
+            continue
+        idx = np.nonzero(line == ln)[0]
+        if len(idx) == 0:
+            continue
+        local = np.clip(ticks[idx] - t0[ln], 0.0, mv.duration_s)
+        out[idx] = mv.poses_at_s(mv.s_at(local)) if mv.duration_s > 0 else mv.poses_at_s(np.ones(len(idx)))
+    return out
