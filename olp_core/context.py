@@ -65,6 +65,9 @@ class StageContext:
     job_name: str = "job"
     state: PipelineState = field(default_factory=PipelineState)
     plugins: "Plugins | None" = None
+    plan_options: Any = None
+    """The job's validated ``plan`` options (:class:`olp_core.planning.PlanOptions`): the
+    write stage and any stage that simulates the planned programs use the same ones."""
     warnings: list[str] = field(default_factory=list)
     progress: Callable[[str], None] = lambda message: None
     _robot_cache: dict[str, Any] = field(default_factory=dict)

@@ -40,6 +40,30 @@ def _grouped(files: list[str]) -> str:
     return ", ".join(files)
 
 
+def controller_table(link) -> Table:
+    """What the controller executed, per robot; touch sensing: deviation found vs injected (mm)."""
+    t = Table(title=f"Controller: {link.link} at {link.endpoint or '—'}", title_justify="left")
+    for col, just in (("robot", "left"), ("state", "left"), ("lines", "right"), ("cycle s", "right"),
+                      ("touches", "right"), ("|found − injected| max, mm", "right")):
+        t.add_column(col, justify=just)
+    for r in link.robots:
+        touches = r.extra.get("touches") or []
+        gaps = [abs(float(x["cad_deviation_mm"]) - float(x["injected_mm"])) for x in touches
+                if isinstance(x, dict) and x.get("cad_deviation_mm") is not None and x.get("injected_mm") is not None]
+        t.add_row(r.robot, str(r.extra.get("state", "done" if r.executed else "—")), _fmt(r.lines_executed),
+                  _fmt(r.cycle_time_s, 2), str(len(touches)), f"{max(gaps):.3f}" if gaps else "—")
+    dev = link.extra.get("injected_deviation")
+    notes = []
+    if dev:
+        notes.append("injected block deviation: " + ", ".join(f"{k} {v:g}" for k, v in dev.items()))
+    if any(r.errors for r in link.robots):
+        notes.append("errors: see the warnings below")
+    if notes:
+        t.caption = "; ".join(notes)
+        t.caption_justify = "left"
+    return t
+
+
 def robots_comparison(seq) -> Table:
     """One robot versus the cell's robots (seed 1 Fig. 18: 17 000 mm versus 7 250 mm)."""
     d = seq.details
@@ -128,6 +152,9 @@ def render_run_report(result, console: Console) -> None:
         parts.append(Panel("\n".join(lines), title="Sequence", title_align="left", expand=False))
         if "single_robot_makespan_mm" in d and len(seq.robots) > 1:
             parts.append(robots_comparison(seq))
+
+    if st.link is not None and st.link.robots:
+        parts.append(controller_table(st.link))
 
     comparison = st.check.extra.get("comparison") if st.check is not None else None
     if comparison:

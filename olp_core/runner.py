@@ -84,7 +84,7 @@ def _execute(bound: BoundStage, impl: Any, ctx: StageContext, valid: ValidJob) -
     if stage == "write":
         from olp_core.planning import plan_programs
 
-        plan = plan_programs(st.seams, st.sequence, ctx.cell, st.block.name, valid.plan_options)
+        plan = plan_programs(st.seams, st.sequence, ctx.cell, st.block.name, valid.plan_options, block=st.block)
         for skipped in plan.skipped:
             ctx.warn(f"seam {skipped.seam} ({skipped.robot}): not programmed: {skipped.reason}")
         return impl.write(plan.programs, ctx)
@@ -138,7 +138,7 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
     timings: list[StageTiming] = []
     with staged_output(target, copy_existing=start > 0) as tmp:
         ctx = StageContext(cell=job.cell, out_dir=tmp, job_dir=loaded.folder, seed=run_seed, job_name=job.name,
-                           plugins=plugins)
+                           plugins=plugins, plan_options=valid.plan_options)
         previous = _previous_timings(tmp) if start else {}
         for bound in valid.stages[:start]:
             setattr(ctx.state, bound.spec.stage, _load_artifact(tmp, bound.spec.stage))

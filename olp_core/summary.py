@@ -3,7 +3,8 @@
 Keys (later stages add theirs; these stay): ``job``, ``seed``, ``stages`` (each
 ``stage``, ``use``, ``plugin``, ``seconds``), ``block``, ``seams`` (``count``,
 ``by_class``, ``by_case``), ``robots`` (per robot: ``seams``, ``weld_mm``,
-``travel_mm``, ``cycle_time_s``, ``joint_travel_deg``, reachability), ``sequence``,
+``travel_mm``, ``cycle_time_s`` (the controller's when it executed the program, else the
+check stage's simulation), ``joint_travel_deg``, reachability), ``sequence``,
 ``programs`` (paths relative to the output folder), ``files``, ``warnings``.
 """
 
@@ -61,9 +62,10 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, timings: list) -> dict[s
     if st.link is not None:
         for r in st.link.robots:
             d = robots.setdefault(r.robot, {"robot": r.robot})
-            d.update(executed=r.executed, lines_executed=r.lines_executed, controller_errors=r.errors)
-            if r.cycle_time_s is not None:
-                d["cycle_time_s"] = _r(r.cycle_time_s, 2)
+            d.update(executed=r.executed, lines_executed=r.lines_executed, controller_errors=r.errors,
+                     executed_cycle_time_s=_r(r.cycle_time_s, 2))
+            if r.executed and r.cycle_time_s is not None:
+                d["cycle_time_s"] = _r(r.cycle_time_s, 2)  # what the controller measured wins
     out["robots"] = list(robots.values())
     files: list[str] = []
     if st.programs is not None:
