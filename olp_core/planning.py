@@ -44,8 +44,9 @@ the two plates of the fillet, so the plate normals are ``t`` rotated by ±45° a
 The search directions are these two unit vectors, the more horizontal one (the web) first,
 the more downward one (the base plate) second; each is snapped to a principal axis when
 within ``touch_axis_snap_deg``. Steps: ``move_linear`` to the touch start (on the torch axis,
-``√2 * touch_standoff_mm`` before the entry point, i.e. ``touch_standoff_mm`` off each
-plate), ``touch`` the web, ``shift`` back ``touch_backoff_mm`` from it, ``touch`` the plate.
+``√2 * touch_standoff_mm`` before the seam point ``touch_inset_mm`` inside the entry point,
+i.e. ``touch_standoff_mm`` off each plate; the inset keeps the search off the plates' ends,
+which a block lying a few mm off the drawing would move out of the search ray), ``touch`` the web, ``shift`` back ``touch_backoff_mm`` from it, ``touch`` the plate.
 Holes, scallops and spots are not touched: their edges are cut-outs, not plates a wire can
 find reliably; the program welds them at their CAD position.
 
@@ -87,6 +88,9 @@ class PlanOptions(BaseModel):
     touch_distance_mm: float = Field(100.0, gt=0, description="longest search of a touch, mm")
     touch_standoff_mm: float = Field(30.0, gt=0, description="distance of the touch start from each plate, mm")
     touch_backoff_mm: float = Field(10.0, gt=0, description="back-off from the web after touching it, mm")
+    touch_inset_mm: float = Field(0.0, ge=0, description="touch the plates this far inside the seam from its "
+                                  "entry point (at most half the first path segment), so a search at a plate's "
+                                  "end still meets the plate when the block lies a few mm off the drawing, mm")
     shift_speed_mm_s: float = Field(30.0, gt=0, description="speed of the back-off move, mm/s")
     touch_axis_snap_deg: float = Field(5.0, ge=0, lt=45, description="snap a search direction to an axis within this angle, deg")
     weld_speed_mm_s: float = Field(6.0, gt=0, description="weld travel speed when a seam has no conditions, mm/s")
@@ -355,7 +359,9 @@ def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | 
         t_perp = _unit(_sub(torch, _scale(along, _dot(torch, along))))
         if dirs is not None and t_perp is not None:
             web, plate = dirs
-            touch_start = _sub(entry.position, _scale(t_perp, math.sqrt(2.0) * o.touch_standoff_mm))
+            inset = min(o.touch_inset_mm, 0.5 * math.dist(path[0].position, path[1].position))
+            touch_at = _sub(entry.position, _scale(along, -inset))  # on the seam, inside the plates' ends
+            touch_start = _sub(touch_at, _scale(t_perp, math.sqrt(2.0) * o.touch_standoff_mm))
             steps.append(Step(kind="move_linear", point=pts.name(touch_start, entry.rpy_deg, "approach", sid),
                               speed_mm_s=o.approach_speed_mm_s, seam=sid))
             steps.append(Step(kind="touch", direction=web, distance_mm=o.touch_distance_mm,

@@ -153,6 +153,18 @@ MAX_REPORTED_COLLISIONS = 200
 """Collisions kept in a run's report in ``report`` mode (the first per program line)."""
 
 
+
+CONTROLLER_SINGULAR_FRACTION = 0.5
+"""The controller's singularity stop, as a fraction of the checker's ``singular_below``."""
+
+def checker_options() -> Any:
+    """The kinematic checker's default options: the gantry station rules and thresholds
+    the controller plans each seam with (the same choices as the ``check`` stage)."""
+    from olp_core.check.kinematic import KinematicChecker
+
+    return KinematicChecker.Options()
+
+
 class ControllerKinematics:
     """Kinematics of one controller: its own Pinocchio model and data (never shared
     between robots, so robots running in parallel threads cannot disturb each other),
@@ -169,7 +181,12 @@ class ControllerKinematics:
 
         mount = mount or RobotMount(name="R1", model=robot.name)
         cell = Cell(gantry=gantry, robots=[mount]) if gantry is not None else None
-        solver = RobotSolver(robot, mount, cell)
+        opts = checker_options()
+        # The controller stops only at half the checker's singularity threshold: the checker
+        # plans with that margin, so a block lying a few mm off the drawing still runs.
+        solver = RobotSolver(robot, mount, cell, opts.singular_below * CONTROLLER_SINGULAR_FRACTION,
+                             {"standoff_mm": opts.gantry_standoff_mm, "height_mm": opts.gantry_height_mm,
+                              "zone_margin_mm": opts.gantry_zone_margin_mm})
         # RobotSolver shares one cached Kinematics per model; give this controller its own
         solver.kin = Kinematics(robot)
         solver.ik = IkSolver(solver.kin, solver.ik.singular_below)
@@ -226,6 +243,8 @@ class _Interp:
         from olp_core.motion.planner import MotionPlanner
 
         self.planner = MotionPlanner(self.k.solver, accel_mm_s2=TOOL_ACCEL_MM_S2)
+        self.seam_gantry: dict[str, Any] | None = None
+        self.seams = _SeamPlans(self)
 
     # -- samples ---------------------------------------------------------------------
     def _sample(self, q) -> Sample:
@@ -350,6 +369,8 @@ class _Interp:
         k = self.k
         if not k.gantry_axes:
             return {}
+        if self.seam_gantry is not None:  # the mode the seam's plan chose (hold / track)
+            return dict(self.seam_gantry)
         np = self.np
         heading = float(self.q[3])
         station = k.solver.gantry_values(k.tcp(self.q)[None], heading, heading_deg=heading)[0]
@@ -361,20 +382,37 @@ class _Interp:
     def linear_to(self, target, speed_mm_s: float, what: str) -> Iterator[Sample]:
         from olp_core.errors import UnreachableError
 
+        mode = self._gantry_mode()
         try:
-            move = self.planner.linear(self.q, target, speed_mm_s, **self._gantry_mode())
+            move = self.planner.linear(self.q, target, speed_mm_s, **mode)
         except UnreachableError as exc:
-            raise self._unreachable(exc, what) from None
+            move = self._retry_tracking(lambda m: self.planner.linear(self.q, target, speed_mm_s, **m), mode, exc,
+                                        what)
         yield from self.play(move, what)
+
+    def _retry_tracking(self, plan: Any, mode: dict[str, Any], exc: Any, what: str) -> Any:
+        """A seam planned with the gantry holding whose move fails on the touch-shifted
+        points (a few mm off the nominal ones the plan was checked on): the checker's
+        second gantry mode, the gantry following the TCP at its heading, for this move."""
+        from olp_core.errors import UnreachableError
+
+        if not mode.get("hold_gantry"):
+            raise self._unreachable(exc, what) from None
+        try:
+            return plan({"heading_deg": float(self.q[3])})
+        except UnreachableError:
+            raise self._unreachable(exc, what) from None
 
     def circular_to(self, via, target, speed_mm_s: float, what: str) -> Iterator[Sample]:
         from olp_core.errors import UnreachableError
         from olp_core.geometry.arcs import DegenerateArcError
 
+        mode = self._gantry_mode()
         try:
-            move = self.planner.circular(self.q, via, target, speed_mm_s, **self._gantry_mode())
+            move = self.planner.circular(self.q, via, target, speed_mm_s, **mode)
         except UnreachableError as exc:
-            raise self._unreachable(exc, what) from None
+            move = self._retry_tracking(lambda m: self.planner.circular(self.q, via, target, speed_mm_s, **m), mode,
+                                        exc, what)
         except DegenerateArcError as exc:
             raise ProgramRuntimeError("bad_arc", f"{what}: {exc}", line=self.line, file=self.file) from None
         yield from self.play(move, what)
@@ -383,6 +421,188 @@ class _Interp:
         from olp_core.motion.planner import Dwell
 
         yield from self.play(Dwell(self.q, seconds), "dwell")
+
+
+_JOINT = ("GMOVJ", "RMOVJ")
+_CARTESIAN = ("RMOVL", "RMOVC", "RTOUCH", "RIMOV")
+_SEAM_END = ("GMOVJ", "RMOVJ", "RHOME", "END", "PSET")
+
+
+class _PlanPoint:
+    """A teaching point as the checker's simulator reads it (nominal: ``P00`` = 0)."""
+
+    def __init__(self, position: Any, rpy_deg: Any, role: str) -> None:
+        self.position = tuple(float(v) for v in position)
+        self.rpy_deg = tuple(float(v) for v in rpy_deg)
+        self.role = role
+
+
+class _PlanProgram:
+    """The teaching points of a program for :class:`~olp_core.check.program_motion.ProgramSimulator`."""
+
+    def __init__(self) -> None:
+        self.points: dict[str, _PlanPoint] = {}
+
+    def point(self, name: str) -> _PlanPoint:
+        return self.points[name]
+
+
+class _SeamPlans:
+    """The per-seam choices of the checker (:mod:`olp_core.check.program_motion`): at a
+    seam's approach (a joint move followed by Cartesian moves) the gantry mode (hold at
+    the seam's station / track at its heading) and the IK branch and wrist turns that
+    carry the whole seam, planned once on the nominal points; the via points before it
+    as the checker places them (:meth:`ProgramSimulator.via_configuration`).
+    """
+
+    def __init__(self, it: "_Interp") -> None:
+        from olp_core.check.program_motion import ProgramSimulator
+
+        self.it = it
+        self.ins = list(it.program.pgm.instructions)
+        self.sim = ProgramSimulator(it.k.solver, it.planner, {}, stations_mm=checker_options().gantry_stations_mm)
+        self.starts = {i for i in range(len(self.ins)) if self._is_seam_start(i)}
+        self.plans: dict[int, Any] = {}
+        self.base_rule = it.k.solver.gantry
+        self.rules: dict[int, Any] = {}
+        """Per tracking seam: the station rule the plan chose (the gantry follows the TCP on it)."""
+
+    def _is_seam_start(self, i: int) -> bool:
+        if self.ins[i].mnemonic not in _JOINT:
+            return False
+        j = i + 1
+        while j < len(self.ins) and self.ins[j].mnemonic not in _SEAM_END:
+            if self.ins[j].mnemonic in ("RMOVL", "RMOVC"):
+                return True
+            j += 1
+        return False
+
+    def _nominal(self, name: str, role: str, prog: _PlanProgram) -> None:
+        it = self.it
+        if name not in it.rule or name not in it.rpy:
+            raise KeyError(name)
+        if name not in prog.points or prog.points[name].role in ("approach", "retreat"):
+            prog.points[name] = _PlanPoint(it.rule[name].position_mm((0.0, 0.0, 0.0)), it.rpy[name].rpy_deg, role)
+
+    def plan(self, i: int) -> Any:
+        """The checker's :class:`SeamResult` for the seam starting at instruction ``i``
+        (None when it cannot be planned, e.g. a move in the tool frame)."""
+        if i in self.plans:
+            return self.plans[i]
+        from olp_core.domain.program import Step
+
+        self.plans[i] = None
+        prog = _PlanProgram()
+        steps: list[Any] = []
+        block = [self.ins[i]]
+        j = i + 1
+        while j < len(self.ins) and self.ins[j].mnemonic not in _SEAM_END:
+            block.append(self.ins[j])
+            j += 1
+        arc_on = next((k for k, x in enumerate(block) if x.mnemonic == "ARCON"), None)
+        arc_off = next((k for k, x in enumerate(block) if x.mnemonic == "ARCOF"), len(block))
+        start_k = None
+        if arc_on is not None:
+            start_k = max((k for k in range(arc_on) if block[k].mnemonic == "RMOVL"), default=None)
+        last_weld = max((k for k in range(len(block)) if block[k].mnemonic in ("RMOVL", "RMOVC")
+                         and arc_on is not None and arc_on < k < arc_off), default=None)
+        try:
+            for k, x in enumerate(block):
+                a = x.args()
+                m = x.mnemonic
+                if k == 0:
+                    self._nominal(a["point"], "approach", prog)
+                    steps.append(Step(kind="move_joint", point=a["point"], speed_pct=a["speed_pct"], seam="s"))
+                elif m in ("RMOVL", "RMOVC"):
+                    weld = arc_on is not None and arc_on < k < arc_off
+                    role = ("start" if k == start_k else ("end" if k == last_weld else "mid") if weld
+                            else ("retreat" if k > arc_off else "approach"))
+                    self._nominal(a["point"], role, prog)
+                    if m == "RMOVC":
+                        self._nominal(a["via"], "mid" if weld else role, prog)
+                        steps.append(Step(kind="move_circular", point=a["point"], via=a["via"],
+                                          speed_mm_s=a["speed_mm_s"], seam="s"))
+                    else:
+                        steps.append(Step(kind="move_linear", point=a["point"], speed_mm_s=a["speed_mm_s"], seam="s"))
+                elif m == "RTOUCH":
+                    d = [a["dir_x"], a["dir_y"], a["dir_z"]]
+                    n = sum(c * c for c in d) ** 0.5
+                    steps.append(Step(kind="touch", direction=tuple(c / n for c in d), distance_mm=a["distance_mm"],
+                                      speed_mm_s=a["speed_mm_s"], seam="s"))
+                elif m == "RIMOV":
+                    if a["frame"] == "TOOL":
+                        return None
+                    steps.append(Step(kind="shift", offset_mm=(a["dx_mm"], a["dy_mm"], a["dz_mm"]),
+                                      speed_mm_s=a["speed_mm_s"], seam="s"))
+                elif m in ("ARCON", "ARCOF"):
+                    steps.append(Step(kind="arc_on" if m == "ARCON" else "arc_off", seam="s"))
+                else:
+                    return None
+        except (KeyError, ValueError):
+            return None
+        self.prog = prog
+        res = self.sim.plan_seam("s", steps, prog, self.it.q)
+        if res.mode in ("hold", "track", "floor"):
+            self.plans[i] = res
+        if res.mode == "track":
+            self.rules[i] = self._rule_of(res, prog.point(block[0].args()["point"]))
+        return self.plans[i]
+
+    def _rule_of(self, res: Any, approach: _PlanPoint) -> Any:
+        """The station rule whose gantry values at the approach are the plan's."""
+        from olp_core.check.program_motion import pose_of_point
+
+        np = self.it.np
+        s = self.it.k.solver
+        t = pose_of_point(approach)[None]
+        heading = float(res.q_approach[3])
+        try:
+            for rule in self.sim._rules():
+                s.gantry = rule
+                ups = s.gantry_values(t, heading, heading_deg=heading)[0]
+                if np.allclose(ups, res.q_approach[:4], atol=1e-6):
+                    return rule
+        finally:
+            s.gantry = self.base_rule
+        return self.base_rule
+
+    def use_rule(self, i: int | None) -> None:
+        """Put the gantry on the station rule of the seam starting at ``i`` (None: the default rule)."""
+        if self.base_rule is not None:
+            self.it.k.solver.gantry = self.rules.get(i, self.base_rule) if i is not None else self.base_rule
+
+    def _next_seam(self, i: int) -> int | None:
+        """The seam start reached from the via point at ``i`` through via points only."""
+        j = i + 1
+        while j < len(self.ins) and self.ins[j].mnemonic in ("GMOVJ", "PSET") and j not in self.starts:
+            j += 1
+        return j if j in self.starts else None
+
+    def joint_target(self, i: int) -> Any:
+        """The configuration for the joint move at instruction ``i`` the checker would use, or None."""
+        it = self.it
+        if i in self.starts:
+            res = self.plan(i)
+            return None if res is None else it.np.asarray(res.q_approach, float)
+        name = self.ins[i].args()["point"]
+        if name not in it.rule or name not in it.rpy:
+            return None
+        pt = _PlanPoint(it.rule[name].position_mm(it.ex.registers.get("P00", (0.0, 0.0, 0.0))),
+                        it.rpy[name].rpy_deg, "via")
+        after_seam = i > 0 and self.ins[i - 1].mnemonic in _CARTESIAN + ("ARCOF",)
+        k = None if after_seam else self._next_seam(i)
+        res = self.plan(k) if k is not None else None
+        below = it.q if res is None else res.q_approach
+        return self.sim.via_configuration(pt, below, it.q)
+
+    def gantry_mode(self, i: int) -> dict[str, Any] | None:
+        """The Cartesian moves' gantry mode of the seam starting at ``i`` (None: no plan)."""
+        if i not in self.starts or self.plan(i) is None or not self.it.k.gantry_axes:
+            return None
+        res = self.plans[i]
+        if res.mode == "hold":
+            return {"hold_gantry": True}
+        return {"heading_deg": float(res.q_approach[3])}
 
 
 class _Stopped(Exception):
@@ -461,7 +681,8 @@ def run_program(ex: "Execution") -> Iterator[Sample]:
     yield it._sample(it.q)  # t = 0
     it.next_sample = 1
     try:
-        for ins in ex.program.pgm.instructions:
+        for i, ins in enumerate(ex.program.pgm.instructions):
+            it.index = i
             it.line = ins.line or ins.number
             it._check_stop()
             if ins.mnemonic not in ("RIMOV", "RTOUCH", "PSET", "GETP"):
@@ -490,6 +711,8 @@ def _execute_instruction(it: _Interp, ins: Any) -> Iterator[Sample]:
     ex = it.ex
     what = f"{m} {a.get('point', '')}".strip()
     if m == "RHOME":
+        it.seam_gantry = None
+        it.seams.use_rule(None)
         home = np.asarray(it.k.home(), float)
         q1 = home.copy()
         if a["home"] != 1 and it.k.gantry_axes:  # HF=2..: the arm's home, the gantry stays
@@ -505,7 +728,13 @@ def _execute_instruction(it: _Interp, ins: Any) -> Iterator[Sample]:
         ex.registers[a["register"]] = tuple(float(v) for v in t[:3, 3] + off)
     elif m in ("GMOVJ", "RMOVJ"):
         target = it.point_pose(a["point"])
-        yield from it.joint_move(_joint_target(it, target, gantry=(m == "GMOVJ"), what=what), a["speed_pct"], what)
+        it.seams.use_rule(None)
+        q1 = it.seams.joint_target(it.index)
+        it.seam_gantry = it.seams.gantry_mode(it.index)
+        if q1 is None:
+            q1 = _joint_target(it, target, gantry=(m == "GMOVJ"), what=what)
+        yield from it.joint_move(q1, a["speed_pct"], what)
+        it.seams.use_rule(it.index)
         it.moved_to(a["point"])
     elif m == "RMOVL":
         yield from it.linear_to(it.point_pose(a["point"]), a["speed_mm_s"], what)

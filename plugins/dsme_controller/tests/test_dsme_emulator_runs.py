@@ -63,14 +63,17 @@ def test_weld_program_runs_and_its_trace_ends_on_the_last_point(emu):
     assert tr["dt_s"] == 0.016 and tr["joint_names"][:4] == ["gantry_x", "gantry_y", "gantry_z", "gantry_r"]
     tcp = np.array(tr["tcp"])
     assert np.allclose(tcp[-1, :3], (1650.0, 100.0, 400.0), atol=1e-6)
-    assert np.allclose(tcp[0, :3], (965.0, 0.0, 710.0), atol=1e-6)  # the model's home, gantry at x=0
+    # the model's home, gantry x clamped into the zone less the checker's zone margin (450 mm)
+    assert np.allclose(tcp[0, :3], (965.0 + 450.0, 0.0, 710.0), atol=1e-6)
     # the arc is on exactly while the 150 mm weld runs at 15 mm/s: a trapezoid of
-    # T = L/v + v/a = 10 s + 15/1000 s; the gantry's x axis tracks the TCP and its
-    # 1000 mm/s² (500 mm/s reached in 0.5 s) limits the ramps, not the TCP's 2000 mm/s²
+    # T = L/v + v/a = 10 s + 15/2000 s = 10.0075 s, i.e. 2002 ticks of 5 ms: the seam is
+    # planned like the checker plans it, the gantry holds at the seam's station and the arm
+    # alone welds at the TCP's 2000 mm/s²
     arc = np.array(tr["arc_on"])
     weld_s = arc.sum() * 0.016
-    assert abs(weld_s - (10.0 + 15.0 / 1000.0)) <= 0.016
-    assert st["report"]["arc_time_s"] == pytest.approx(10.0 + 15.0 / 1000.0, abs=0.005)
+    assert abs(weld_s - (10.0 + 15.0 / 2000.0)) <= 0.016
+    assert st["report"]["arc_time_s"] == pytest.approx(2002 * 0.005, abs=1e-6)
+    assert np.ptp(np.array(tr["positions"])[arc][:, :4], axis=0).max() < 1e-9  # the gantry stands still
     on = tcp[arc]
     assert np.allclose(on[:, 1:3], (100.0, 250.0), atol=1e-6)  # a straight weld line
     assert np.all(np.diff(on[:, 0]) >= -1e-9)
