@@ -15,25 +15,16 @@ from typing import Any, Optional
 
 import typer
 
+from olp_core.commands import command_group
+
 DEFAULT_PORT = 7531
-
-
-def group(app: typer.Typer, name: str, help: str) -> typer.Typer:
-    """The sub-app ``name`` of ``app``: the one already registered, or a new one."""
-    for info in app.registered_groups:
-        inst = info.typer_instance
-        if (info.name or (inst.info.name if inst is not None else None)) == name and inst is not None:
-            return inst
-    sub = typer.Typer(name=name, help=help, no_args_is_help=True)
-    app.add_typer(sub, name=name, help=help)
-    return sub
 
 
 def add_commands(app: typer.Typer) -> None:
     """Add ``controller serve dsme`` and ``controller send dsme`` to ``app``."""
-    controller = group(app, "controller", "Robot controllers: emulators and program transfer.")
-    serve = group(controller, "serve", "Run a controller emulator.")
-    send = group(controller, "send", "Send written programs to a controller, run them, print the result.")
+    controller = command_group(app, "controller", "Robot controllers: emulators and program transfer.")
+    serve = command_group(controller, "serve", "Run a controller emulator.")
+    send = command_group(controller, "send", "Send written programs to a controller, run them, print the result.")
     serve.command("dsme")(serve_dsme)
     send.command("dsme")(send_dsme)
 

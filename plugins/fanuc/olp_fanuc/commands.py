@@ -13,24 +13,15 @@ from typing import List, Optional
 
 import typer
 
-
-def _group(app: typer.Typer, name: str, help: str) -> typer.Typer:
-    """The sub-app ``name`` of ``app``: the one already registered, or a new one."""
-    for info in app.registered_groups:
-        inst = info.typer_instance
-        if (info.name or (inst.info.name if inst is not None else None)) == name and inst is not None:
-            return inst
-    sub = typer.Typer(name=name, help=help, no_args_is_help=True)
-    app.add_typer(sub, name=name, help=help)
-    return sub
+from olp_core.commands import command_group
 
 
 def add_commands(app: typer.Typer) -> None:
     """Add ``fanuc check`` and ``controller send fanuc`` to ``app``."""
-    fanuc = _group(app, "fanuc", "FANUC .LS programs: check them as the controller would.")
+    fanuc = command_group(app, "fanuc", "FANUC .LS programs: check them as the controller would.")
     fanuc.command("check")(check_ls)
-    controller = _group(app, "controller", "Robot controllers: emulators and program transfer.")
-    send = _group(controller, "send", "Send written programs to a controller, run them, print the result.")
+    controller = command_group(app, "controller", "Robot controllers: emulators and program transfer.")
+    send = command_group(controller, "send", "Send written programs to a controller, run them, print the result.")
     send.command("fanuc")(send_fanuc)
 
 
