@@ -154,7 +154,8 @@ def test_commands_share_the_controller_group_with_other_plugins():
     import typer
     from typer.testing import CliRunner
 
-    from olp_dsme_controller.commands import add_commands, group
+    from olp_core.commands import command_group as group
+    from olp_dsme_controller.commands import add_commands
 
     app = typer.Typer()
 
