@@ -35,9 +35,10 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(summary["seams"]["by_class"].values()) == 138
     assert set(summary["seams"]["by_class"]) == {"horizontal_line", "horizontal_curve", "vertical_line",
                                                  "scallop", "hole"}
-    assert [s["stage"] for s in summary["stages"]][:4] == ["read", "classify", "sequence", "write"]
+    assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "check", "write", "link",
+                                                        "scene"]
     assert (out / "summary.json").is_file()
-    for stage in ("read", "classify", "sequence", "write"):
+    for stage in ("read", "classify", "sequence", "check", "write", "link", "scene"):
         assert (out / "artifacts" / f"{stage}.json").is_file()
     pgms = [p for p in summary["programs"] if p.endswith(".pgm")]
     assert len(pgms) == 3  # one program triple per robot
@@ -46,9 +47,43 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(r["seams"] for r in summary["robots"]) == 138
 
 
+def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets(fr65_run):
+    out, summary = fr65_run
+    for r in summary["robots"]:
+        assert r["points"] > 0 and r["reachable"] + r["unreachable"] == r["points"]
+        # every program went over a socket and ran on the emulated controller; a program the
+        # controller stopped is reported with its line (and then its cycle time is the checker's)
+        assert r["executed_cycle_time_s"] > 0 and r["lines_executed"] > 0
+        assert r["executed"] or (r["controller_errors"] and ".pgm:" in r["controller_errors"][0])
+        assert r["cycle_time_s"] > 60.0
+    link = json.loads((out / "artifacts" / "link.json").read_text())
+    assert link["extra"]["embedded_emulator"] is True and link["endpoint"].startswith("127.0.0.1:")
+    touches = [t for r in link["robots"] for t in r["extra"]["touches"] if t["cad_deviation_mm"] is not None]
+    assert len(touches) > 20, "the programs touch-sense the plates"
+    for t in touches:  # the injected 3 mm / -2 mm block deviation is found within 0.5 mm
+        assert abs(t["cad_deviation_mm"] - t["injected_mm"]) < 0.5
+
+
+def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
+    from pxr import Usd
+
+    out, summary = fr65_run
+    assert {"scene/scene.usdc", "scene/scene.glb", "scene/preview.png"} <= set(summary["files"])
+    stage = Usd.Stage.Open(str(out / "scene" / "scene.usdc"))
+    assert stage.GetTimeCodesPerSecond() == 62.5
+    link = json.loads((out / "artifacts" / "link.json").read_text())
+    samples = max(r["extra"]["samples"] for r in link["robots"])
+    assert stage.GetEndTimeCode() >= samples - 1 - 1e-9
+
+
 def test_fr65_second_run_is_byte_identical(fr65_run, tmp_path):
     out, summary = fr65_run
-    res = olp("run", JOB, "--out", tmp_path / "again", "--json")
+    # the programs do not depend on the check, link or scene stages: a shorter job writes the same bytes
+    text = JOB.read_text()
+    short = tmp_path / "fr65.yaml"
+    text = text[: text.index("  - stage: check")] + text[text.index("  - stage: write"): text.index("  - stage: link")]
+    short.write_text(text.replace("../data/fr65/", str(ROOT / "data" / "fr65") + "/"))
+    res = olp("run", short, "--out", tmp_path / "again", "--json")
     assert res.exit_code == 0, res.output
     for p in summary["programs"]:
         assert (tmp_path / "again" / p).read_bytes() == (out / p).read_bytes(), p
