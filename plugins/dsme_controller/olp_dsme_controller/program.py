@@ -431,17 +431,24 @@ def _check_name(tok: str, col: int, path, ln, seen: dict[str, int]) -> None:
     seen[tok] = ln
 
 
-def parse_rpy(text: str, path: str | Path | None = None) -> RpyFile:
-    """Parse a ``.rpy`` file: ``T<nn> = roll pitch yaw flag flag`` (degrees, integers)."""
-    lines = _lines(text)
-    name = _header(lines, "rpy", path)
+def _entry_rows(lines: list[str], path: str | Path | None):
+    """The entries of a ``.rpy``/``.rule`` file after its header: ``(line, tokens, columns)``
+    per non-blank line, each teaching-point name checked (and duplicates rejected) as it comes."""
     seen: dict[str, int] = {}
-    out = []
     for ln, raw in enumerate(lines[1:], start=2):
         if not raw.strip():
             continue
         toks, cols = _tokens_with_columns(raw)
         _check_name(toks[0], cols[0], path, ln, seen)
+        yield ln, toks, cols
+
+
+def parse_rpy(text: str, path: str | Path | None = None) -> RpyFile:
+    """Parse a ``.rpy`` file: ``T<nn> = roll pitch yaw flag flag`` (degrees, integers)."""
+    lines = _lines(text)
+    name = _header(lines, "rpy", path)
+    out = []
+    for ln, toks, cols in _entry_rows(lines, path):
         if len(toks) < 2 or toks[1] != "=":
             _fail("expected '=' after the teaching point name", path, ln, cols[1] if len(toks) > 1 else None)
         if len(toks) != 7:
@@ -459,13 +466,8 @@ def parse_rule(text: str, path: str | Path | None = None) -> RuleFile:
     """Parse a ``.rule`` file: ``T<nn> <code> numbers...`` with codes from :data:`RULE_CODES`."""
     lines = _lines(text)
     name = _header(lines, "rule", path)
-    seen: dict[str, int] = {}
     out = []
-    for ln, raw in enumerate(lines[1:], start=2):
-        if not raw.strip():
-            continue
-        toks, cols = _tokens_with_columns(raw)
-        _check_name(toks[0], cols[0], path, ln, seen)
+    for ln, toks, cols in _entry_rows(lines, path):
         if len(toks) < 2:
             _fail("missing rule code after the teaching point name", path, ln)
         code = toks[1]
