@@ -161,6 +161,17 @@ class _Parser:
                              extra.indent_col)
         return ParsedFile(block, self.sites, self.notes)
 
+    def next_keyword_line(self, stack: list[_Open]):
+        """The next line, which must start with a keyword: ``(line, keyword)``; end of file
+        inside ``stack`` or a record where a keyword belongs is an error."""
+        line = self.next_line()
+        if line is None:
+            raise self.eof_error(stack)
+        kw = keyword_of(line)
+        if kw is None:
+            raise self.record_where_keyword(line, stack)
+        return line, kw
+
     def block_name(self, stack: list[_Open]) -> tuple[str, Line]:
         line = self.next_line()
         if line is None:
@@ -186,12 +197,7 @@ class _Parser:
         info: dict[str, str] = {}
         info_lines: dict[str, int] = {}
         while True:
-            line = self.next_line()
-            if line is None:
-                raise self.eof_error(stack)
-            kw = keyword_of(line)
-            if kw is None:
-                raise self.record_where_keyword(line, stack)
+            line, kw = self.next_keyword_line(stack)
             if kw.name == "END_INFO":
                 self.expect_bare(kw, line)
                 break
@@ -254,12 +260,7 @@ class _Parser:
         welds: list[Weld] = []
         weld_lines: dict[str, int] = {}
         while True:
-            nxt = self.next_line()
-            if nxt is None:
-                raise self.eof_error(stack)
-            kw = keyword_of(nxt)
-            if kw is None:
-                raise self.record_where_keyword(nxt, stack)
+            nxt, kw = self.next_keyword_line(stack)
             if kw.name == "END_JOINT":
                 self.expect_bare(kw, nxt)
                 break
@@ -306,12 +307,7 @@ class _Parser:
         cond_line = 0
         segments: list[Segment] = []
         while True:
-            nxt = self.next_line()
-            if nxt is None:
-                raise self.eof_error(stack)
-            kw = keyword_of(nxt)
-            if kw is None:
-                raise self.record_where_keyword(nxt, stack)
+            nxt, kw = self.next_keyword_line(stack)
             if kw.name == "END_WELD":
                 self.expect_bare(kw, nxt)
                 if not segments:
