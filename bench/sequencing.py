@@ -11,6 +11,10 @@ Peers get the same closed-tour node model as our solvers (dummy node for open pa
 forced seam edges, +M elsewhere) scaled to integers (fast-tsp: ≤ 65535; elkai: about
 10⁶), and their tours are re-costed exactly in floating point.
 
+Default mode's search is compiled by numba on first use and cached; the benchmark
+compiles (or loads) it first and prints how long that took, so the table's times are
+those of a warm process.
+
 Run: ``python bench/sequencing.py [--quick] [--seed N] [--extra]``.
 """
 
@@ -50,8 +54,20 @@ def _seam_ends(rng, k):
     return _dist(np.asarray(ends))
 
 
-def extra_open_seams(con) -> None:
-    """Default mode on three more open 150-seam instances × seeds 0, 1 against LKH-3."""
+def warm_up() -> float:
+    """Compile (first run) or load (cached) default mode's search; returns the seconds taken."""
+    from olp_ga.problem import TaskProblem
+    from olp_ga.solve import solve_tasks
+
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(99)
+    solve_tasks(TaskProblem.from_seams(_seam_ends(rng, 20)), mode="default", exact_max_nodes=0,
+                memetic_options={"max_generations": 1})
+    return time.perf_counter() - t0
+
+
+def extra_open_seams(con, count: int = 10) -> None:
+    """Default mode on ``count`` more open 150-seam instances × seeds 0, 1 against LKH-3."""
     from rich.table import Table
 
     from olp_ga.problem import TaskProblem
@@ -60,8 +76,8 @@ def extra_open_seams(con) -> None:
     table = Table(title="default mode on open 150-seam instances (gap to elkai LKH-3)")
     for c in ("instance", "seed", "cost", "LKH-3", "gap %", "s"):
         table.add_column(c, justify="left" if c == "instance" else "right")
-    gaps = []
-    for inst in (1, 2, 3):
+    gaps, secs = [], []
+    for inst in range(1, count + 1):
         problem = TaskProblem.from_seams(_seam_ends(np.random.default_rng(inst), 150))
         peers = dict((n, c) for n, c, _ in peer_rows(problem))
         ref = peers.get("elkai LKH-3 (runs=10)", float("nan"))
@@ -69,9 +85,11 @@ def extra_open_seams(con) -> None:
             s = solve_tasks(problem, mode="default", seed=seed, exact_max_nodes=0)
             gap = 100.0 * (s.cost / ref - 1.0)
             gaps.append(gap)
+            secs.append(s.seconds)
             table.add_row(f"seams-150 rng {inst}", str(seed), f"{s.cost:.3f}", f"{ref:.3f}", f"{gap:+.2f}",
                           f"{s.seconds:.2f}")
-    table.caption = f"mean {np.nanmean(gaps):+.2f} %, worst {np.nanmax(gaps):+.2f} %"
+    table.caption = (f"gap mean {np.nanmean(gaps):+.3f} %, worst {np.nanmax(gaps):+.3f} %; "
+                     f"time mean {np.mean(secs):.2f} s, worst {np.max(secs):.2f} s")
     con.print(table)
 
 
@@ -110,7 +128,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="paper GA with 100 generations, SA with 100 chains")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--extra", action="store_true", help="also default mode on 3 more open seam instances x 2 seeds")
+    ap.add_argument("--extra", action="store_true", help="also default mode on 10 more open seam instances x 2 seeds")
     args = ap.parse_args()
     from rich.console import Console
     from rich.table import Table
@@ -121,6 +139,7 @@ def main() -> None:
     from olp_ga.solve import solve_tasks
 
     con = Console()
+    con.print(f"default mode's compiled search ready in {warm_up():.2f} s (compiled on the first run, then cached)")
     table = Table(title="olp-ga sequencing benchmark (cost, gap to best known, seconds)")
     for c in ("instance", "solver", "cost", "gap %", "s", "note"):
         table.add_column(c, justify="right" if c in ("cost", "gap %", "s") else "left")

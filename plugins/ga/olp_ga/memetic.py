@@ -1,23 +1,29 @@
 """Default mode: a memetic GA (a GA whose every offspring is locally optimised).
 
-Population: nearest-neighbour tours from different start nodes, each improved by
-2-opt + Or-opt (:mod:`olp_ga.localsearch`). Each generation every member makes one
-child, either by
+Every member of the population is a sequence of *clusters* (:mod:`olp_ga.clusters`:
+seams, points, the open path's dummy node) with one direction bit each, kept at a
+local optimum of the compiled search of :mod:`olp_ga.compiled_search` (2-opt that
+flips the reversed seams, Or-opt of 1–3 clusters with optional flip, all directions
+re-optimised by dynamic programming). The population starts from nearest-neighbour
+tours from different start nodes. Each generation every member makes one child:
 
-- edge-preserving crossover (distance-preserving crossover, Freisleben & Merz): the
-  child keeps every edge its two parents share and reconnects the fragments greedily
-  by the cheapest link, preferring a parent's edge; only the fragment ends are then
-  re-examined by the local search; or
-- mutation: a double-bridge kick between spatially near nodes, then local search;
+- with probability ``crossover_rate`` by edge-preserving crossover (the
+  distance-preserving crossover of Freisleben & Merz, :func:`edge_preserving_child`, on
+  the parents' node tours): the child keeps every edge its two parents share (the
+  seam edges among them, so every seam stays whole) and reconnects the fragments
+  greedily; it is locally optimised from the fragment ends;
+- then ``kicks`` steps of iterated local search (a local segment swap or, on an open
+  path, a new pair of path ends, then local search; a kicked sequence is kept when it
+  is no dearer).
 
-and the child replaces its parent when it is no worse (elitist, one slot per member,
-so the population stays diverse). The run stops after ``patience`` generations
-without a new best or ``max_generations``; no wall-clock limit, so the same seed gives
-the same tour.
+The child replaces its parent when it is no dearer (elitist, one slot per member, so
+the population stays diverse). The run stops after ``patience`` generations without a
+new best or after ``max_generations``; there is no wall-clock limit, so the same seed
+gives the same tour.
 
-All tours are closed tours of the node model (:mod:`olp_ga.problem`) under its ``CM``
-matrix, so seam pairs stay together and the direction of each seam is chosen by the
-search itself.
+On an open path the crossover treats links to ``Z`` as the dearest, so the children's
+path ends come from the parents or the local search, not from the greedy join (``Z``
+costs 0 to every endpoint and would otherwise win every join).
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from olp_ga.localsearch import TourSearch, near_double_bridge, tour_cost
+from olp_ga.clusters import clusters_from_node_model, clusters_from_node_tour, node_tour_from_clusters
 from olp_ga.problem import NodeModel, tour_is_feasible
 
 
@@ -115,101 +121,121 @@ def edge_preserving_child(D: np.ndarray, p1: np.ndarray, p2: np.ndarray, rng) ->
     return np.concatenate(out), ends_out
 
 
-def memetic_tour(nm: NodeModel, seed: int, *, population: int = 8, max_generations: int = 200,
-                 patience: int = 80, crossover_rate: float = 0.3, near_k: int = 8,
-                 initial: list[np.ndarray] | None = None, or_max: int = 3) -> MemeticResult:
+def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generations: int = 200,
+                 patience: int = 50, crossover_rate: float = 0.3, near_k: int = 8, kicks: int = 100,
+                 seg_max: int = 50, rotate_rate: float = 0.05, or_max: int = 3,
+                 initial: list[np.ndarray] | None = None) -> MemeticResult:
     """Run the memetic GA on the node model ``nm``.
 
     Parameters
     ----------
     nm : NodeModel
     seed : int
-        Seed of ``numpy.random.default_rng``.
+        Seed of ``numpy.random.default_rng`` (which also seeds every compiled search).
     population : int
         Members (each a local optimum).
     max_generations, patience : int
         Stop after ``max_generations``, or ``patience`` generations without a new best.
     crossover_rate : float
-        Probability that a member's child comes from crossover (else from a kick).
+        Probability that a member's child starts from a crossover with another member.
     near_k : int
-        Neighbours per node for the kicks.
+        Neighbour-list length (endpoints) of the local search.
+    kicks : int
+        Iterated-local-search steps per child.
+    seg_max : int
+        Longest segment (clusters) of a segment-swap kick.
+    rotate_rate : float
+        Open paths: probability that a kick joins the old path ends and cuts at a
+        random edge instead (new start and end).
+    or_max : int
+        Longest chain moved by Or-opt (1–3 seams).
     initial : list of numpy.ndarray, optional
-        Extra starting tours (node tours).
+        Extra starting node tours.
 
     Returns
     -------
     MemeticResult
-        Best tour, its cost (true cost, metric unit) and per-generation best/mean.
+        Best node tour, its cost (metric unit) and per-generation best/mean.
     """
+    from olp_ga.compiled_search import ClusterSearch
+
     rng = np.random.default_rng(seed)
-    D = nm.CM
-    n = nm.n
-    ts = TourSearch(D, or_max=or_max)
-    if n <= 3:
-        t = np.arange(n)
-        c = tour_cost(nm.C, t)
-        return MemeticResult(t, c, [c], [c], 0, 1)
-    near = np.argsort(D + np.diag(np.full(n, np.inf)), axis=1, kind="stable")[:, :max(1, min(near_k, n - 1))]
-    forced = nm.forced_mask()
+    cl = clusters_from_node_model(nm)
+    K = cl.K
+    cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate)
+    eps = cs.eps
+    every = np.arange(K, dtype=np.int64)
 
-    def allowed(t: np.ndarray) -> np.ndarray:
-        return ~forced[t, np.roll(t, -1)]
+    def search(o, f, active, n_kicks):
+        return cs.run(o, f, active, n_kicks, int(rng.integers(2**31 - 1)))
 
-    pop: list[np.ndarray] = []
-    starts = rng.permutation(n)
-    for s in list(initial or []):
-        pop.append(ts.improve(np.asarray(s, np.int64)))
-    for s in starts:
-        if len(pop) >= population:
+    # crossover joins fragments by the cheapest link; on an open path Z's links (cost 0)
+    # would win every time and fix the path's ends arbitrarily: make them the dearest
+    DX = nm.CM
+    if nm.z is not None:
+        DX = nm.CM.copy()
+        big = 3.0 * float(nm.CM.max()) + 1.0
+        DX[nm.z, :] = DX[:, nm.z] = big
+        DX[nm.z, nm.z] = 0.0
+        for u, v in nm.forced:
+            DX[u, v] = DX[v, u] = 0.0
+    pop_o: list[np.ndarray] = []
+    pop_f: list[np.ndarray] = []
+    costs: list[float] = []
+
+    def add(o, f, c):
+        pop_o.append(o)
+        pop_f.append(f)
+        costs.append(c)
+
+    for t in list(initial or []):
+        add(*search(*clusters_from_node_tour(cl, t), every, 0))
+    for s in rng.permutation(nm.n):
+        if len(pop_o) >= population:
             break
-        t = nearest_neighbour_tour(D, int(s))
-        if not tour_is_feasible(nm, t):
-            continue
-        pop.append(ts.improve(t))
-    while len(pop) < population:  # fall back to kicked copies
-        base = pop[len(pop) % max(len(pop), 1)] if pop else np.arange(n)
-        pos = np.empty(n, np.int64)
-        pos[base] = np.arange(n)
-        kid, touched = near_double_bridge(base, pos, near, rng, allowed(base))
-        pop.append(ts.improve(kid, touched))
-    costs = np.array([tour_cost(D, t) for t in pop])
-    best_hist = [float(costs.min())]
-    mean_hist = [float(costs.mean())]
-    best_c = costs.min()
+        t = nearest_neighbour_tour(nm.CM, int(s))
+        if tour_is_feasible(nm, t):
+            add(*search(*clusters_from_node_tour(cl, t), every, 0))
+    while len(pop_o) < population:  # fewer feasible starts than members: kicked copies
+        b = len(pop_o) % max(len(pop_o), 1)
+        o0 = pop_o[b] if pop_o else np.r_[cl.pinned, np.delete(every, cl.pinned)]
+        f0 = pop_f[b] if pop_f else np.zeros(K, bool)
+        add(*search(o0, f0, every, max(1, kicks // 10)))
+    costs_a = np.asarray(costs)
+    best_hist = [float(costs_a.min())]
+    mean_hist = [float(costs_a.mean())]
+    best_c = float(costs_a.min())
     since = 0
-    evals = len(pop)
+    evals = len(pop_o)
     gen = 0
+    P = len(pop_o)
     for gen in range(1, max_generations + 1):
-        for i in range(len(pop)):
-            parent = pop[i]
-            if len(pop) > 1 and rng.random() < crossover_rate:
-                j = int(rng.integers(len(pop) - 1))
+        for i in range(P):
+            o0, f0 = pop_o[i], pop_f[i]
+            active: list[int] = []
+            if P > 1 and rng.random() < crossover_rate:
+                j = int(rng.integers(P - 1))
                 j = j + 1 if j >= i else j
-                kid, touched = edge_preserving_child(D, parent, pop[j], rng)
-                if not touched:
-                    pos = np.empty(n, np.int64)
-                    pos[parent] = np.arange(n)
-                    kid, touched = near_double_bridge(parent, pos, near, rng, allowed(parent))
-            else:
-                pos = np.empty(n, np.int64)
-                pos[parent] = np.arange(n)
-                kid, touched = near_double_bridge(parent, pos, near, rng, allowed(parent))
-            kid = ts.improve(kid, touched)
+                t1 = node_tour_from_clusters(cl, o0, f0)
+                t2 = node_tour_from_clusters(cl, pop_o[j], pop_f[j])
+                child, ends = edge_preserving_child(DX, t1, t2, rng)
+                if ends:
+                    o0, f0 = clusters_from_node_tour(cl, child)
+                    active = np.unique(cl.cluster_of[np.asarray(ends)]).tolist()
+            o, f, c = search(o0, f0, active, kicks)
             evals += 1
-            c = tour_cost(D, kid)
-            if c <= costs[i] + ts.eps and tour_is_feasible(nm, kid):
-                pop[i], costs[i] = kid, c
-        if costs.min() < best_c - ts.eps:
-            best_c = costs.min()
+            if c <= costs_a[i] + eps:
+                pop_o[i], pop_f[i], costs_a[i] = o, f, c
+        if costs_a.min() < best_c - eps:
+            best_c = float(costs_a.min())
             since = 0
         else:
             since += 1
-        best_hist.append(float(costs.min()))
-        mean_hist.append(float(costs.mean()))
+        best_hist.append(float(costs_a.min()))
+        mean_hist.append(float(costs_a.mean()))
         if since >= patience:
             break
-    b = int(np.argmin(costs))
-    tour = pop[b]
-    shift = float(D[tour, np.roll(tour, -1)].sum() - nm.C[tour, np.roll(tour, -1)].sum())
-    return MemeticResult(tour, tour_cost(nm.C, tour), [x - shift for x in best_hist],
-                         [x - shift for x in mean_hist], gen, evals)
+    b = int(np.argmin(costs_a))
+    tour = node_tour_from_clusters(cl, pop_o[b], pop_f[b])
+    cost = float(nm.C[tour, np.roll(tour, -1)].sum())
+    return MemeticResult(tour, cost, best_hist, mean_hist, gen, evals)

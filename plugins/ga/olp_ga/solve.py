@@ -1,8 +1,8 @@
 """One entry point for every solver: ``solve_tasks(problem, mode=...)``.
 
 - ``default``: Held–Karp when the node model has at most ``held_karp_nodes`` nodes;
-  otherwise the memetic GA (:mod:`olp_ga.memetic` for points, the seam-level
-  :mod:`olp_ga.seam_memetic` when seams have a direction choice), after which the integer
+  otherwise the memetic GA (:mod:`olp_ga.memetic`, on seams with their direction
+  choice and on points alike), after which the integer
   programme (:func:`olp_ga.exact.ilp_tour`) certifies the optimum when the model has
   at most ``exact_max_nodes`` nodes and it finishes within ``exact_time_s``.
 - ``paper``: the GA of the seed papers (:mod:`olp_ga.paper`).
@@ -93,10 +93,7 @@ def solve_tasks(problem: TaskProblem, *, mode: str = "default", seed: int = 0,
     optimal = False
     method = "ilp"
     if mode == "default":
-        if problem.has_directions:  # seams: the seam-level search (2-opt with flips, Or-opt, DP)
-            from olp_ga.seam_memetic import seam_memetic_tour as memetic_tour
-        else:
-            from olp_ga.memetic import memetic_tour
+        from olp_ga.memetic import memetic_tour
 
         m = memetic_tour(nm, seed, **(memetic_options or {}))
         tour, best, mean, gens, method = m.tour, m.best, m.mean, m.generations, "memetic-ga"
