@@ -20,6 +20,9 @@ from olp_core.naming import safe_filename, safe_join
     ("CON", "_CON"),
     ("Blöck 7", "Block_7"),
     ("x" * 100, "x" * 64),
+    ("B" * 80 + "_R1", "B" * 61 + "_R1"),  # the robot suffix survives the cut
+    ("B" * 80 + "_R2", "B" * 61 + "_R2"),
+    ("B" * 80 + "_" + "s" * 30, ("B" * 80 + "_" + "s" * 30)[:64]),  # a long last part is cut as usual
 ])
 def test_safe_filename(name, expected):
     assert safe_filename(name) == expected

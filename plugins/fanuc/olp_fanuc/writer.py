@@ -63,16 +63,21 @@ AXIS_SNAP_WARN_DEG = 5.0
 
 def fanuc_program_name(name: str, max_length: int = 36) -> str:
     """A FANUC program name from any name: upper case, ``[A-Z0-9_]``, a letter first
-    (``P`` is prefixed to a leading digit or underscore), at most ``max_length`` characters.
+    (``P`` is prefixed to a leading digit or underscore), at most ``max_length`` characters;
+    a long name is cut before its robot suffix, which survives.
 
     >>> fanuc_program_name("FR65-74sl_R1")
     'FR65_74SL_R1'
+    >>> fanuc_program_name("FR65-74sl-double-bottom-aft-section_R2")
+    'FR65_74SL_DOUBLE_BOTTOM_AFT_SECTI_R2'
     """
+    from olp_core.naming import truncate_keeping_suffix
+
     s = re.sub(r"[^A-Z0-9_]+", "_", name.upper())
     s = re.sub(r"_{2,}", "_", s).strip("_")
     if not s or not s[0].isalpha():
         s = "P" + s
-    return s[:max_length].rstrip("_") or "P"
+    return truncate_keeping_suffix(s, max_length).rstrip("_") or "P"
 
 
 def ls_text_from_name(name: str) -> str:

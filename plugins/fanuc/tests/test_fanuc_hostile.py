@@ -144,3 +144,14 @@ def test_a_non_ascii_comment_option_is_refused_before_running(tmp_path):
     res = olp("validate", tmp_path / "job.yaml")
     assert res.exit_code == 2
     assert "stages[3].options.comment" in res.stderr
+
+
+def test_long_block_names_keep_each_robots_program_name_apart():
+    from olp_fanuc.writer import fanuc_program_name
+
+    block = "FR65-74sl-double-bottom-aft-section-port"
+    names = [fanuc_program_name(f"{block}_R{i}") for i in (1, 2, 3)]
+    assert names == ["FR65_74SL_DOUBLE_BOTTOM_AFT_SECTI_R1", "FR65_74SL_DOUBLE_BOTTOM_AFT_SECTI_R2",
+                     "FR65_74SL_DOUBLE_BOTTOM_AFT_SECTI_R3"]
+    assert all(len(n) == 36 for n in names)
+    assert fanuc_program_name(f"{block}_R1", 20) == "FR65_74SL_DOUBLE_R1"
