@@ -39,14 +39,23 @@ traverses and reports what still touches.
 
 Touch sensing (seed 1 §2: "a touch sensor to compensate for the difference between CAD
 data and the actual shape"), for horizontal lines, horizontal curves and vertical lines:
-the torch vector ``t`` (made normal to the seam direction ``d`` at the entry point) bisects
-the two plates of the fillet, so the plate normals are ``t`` rotated by ±45° about ``d``.
-The search directions are these two unit vectors, the more horizontal one (the web) first,
-the more downward one (the base plate) second; each is snapped to a principal axis when
-within ``touch_axis_snap_deg``. Steps: ``move_linear`` to the touch start (on the torch axis,
-``√2 * touch_standoff_mm`` before the seam point ``touch_inset_mm`` inside the entry point,
-i.e. ``touch_standoff_mm`` off each plate; the inset keeps the search off the plates' ends,
-which a block lying a few mm off the drawing would move out of the search ray), ``touch`` the web, ``shift`` back ``touch_backoff_mm`` from it, ``touch`` the plate.
+the torch vector ``t`` at the entry point (its orientation's tool z axis, made normal to
+the seam direction ``d``; a seam wrapped round a plate's end is entered from the other
+face when reversed) bisects the two plates of the fillet, so the plate normals are ``t``
+rotated by ±45° about ``d``. The search directions are these two unit vectors, the more
+horizontal one (the web) first, the more downward one (the base plate) second. With the
+block given, each is turned onto the normal of the plate it meets (the torch's wall and
+push angles tilt ``t`` off the bisector), and the pair is checked against the block
+shifted by ``±touch_tolerance_mm`` along X, Y and Z (:mod:`olp_core.touch_check`): both
+searches must meet the seam's own plates for every shift. Each direction is snapped to a
+principal axis when within ``touch_axis_snap_deg``. Steps: ``move_linear`` to the touch
+start (on the torch axis, ``√2 * touch_standoff_mm`` before the seam point
+``touch_inset_mm`` inside the entry point, i.e. ``touch_standoff_mm`` off each plate; the
+inset keeps the search off the plates' ends, which a block lying a few mm off the drawing
+would move out of the search ray), ``touch`` the web, ``shift`` back ``touch_backoff_mm``
+from it, ``touch`` the plate. When the check fails, the pair is tried at the entry point
+and at two and three times the inset; when every place fails the seam is welded at its
+CAD position, listed in :attr:`PlanResult.untouched` with the reasons.
 Holes, scallops and spots are not touched: their edges are cut-outs, not plates a wire can
 find reliably; the program welds them at their CAD position.
 
@@ -91,6 +100,10 @@ class PlanOptions(BaseModel):
     touch_inset_mm: float = Field(0.0, ge=0, description="touch the plates this far inside the seam from its "
                                   "entry point (at most half the first path segment), so a search at a plate's "
                                   "end still meets the plate when the block lies a few mm off the drawing, mm")
+    touch_tolerance_mm: float = Field(5.0, ge=0, description="how far the real block may lie off the drawing "
+                                      "along X, Y and Z; with the block given, a touch pair is planned only where "
+                                      "both searches meet the seam's plates for every such offset (other insets "
+                                      "are tried, else the seam is welded untouched, with a warning), mm")
     shift_speed_mm_s: float = Field(30.0, gt=0, description="speed of the back-off move, mm/s")
     touch_axis_snap_deg: float = Field(5.0, ge=0, lt=45, description="snap a search direction to an axis within this angle, deg")
     weld_speed_mm_s: float = Field(6.0, gt=0, description="weld travel speed when a seam has no conditions, mm/s")
@@ -125,6 +138,9 @@ class PlanResult(BaseModel):
 
     programs: list[NeutralProgram]
     skipped: list[SkippedSeam] = Field(default_factory=list)
+    untouched: list[SkippedSeam] = Field(default_factory=list)
+    """Seams of a touch-sensed class welded without touch sensing, because no touch pair
+    met their plates robustly (see :mod:`olp_core.touch_check`)."""
 
 
 # --------------------------------------------------------------------------------------
@@ -227,7 +243,16 @@ def touch_directions(torch: Vec3, along: Vec3, snap_deg: float = 5.0) -> tuple[V
 
 
 def _torch_into_joint(seam: Seam, entry: TeachingPoint, approach: TeachingPoint) -> Vec3:
-    """The seam's torch vector, turned to point from the approach point into the joint."""
+    """The torch direction at the entry point: the tool z axis of its orientation (which
+    carries the classifier's push and wall angles, and points into the joint from the
+    side this visit welds from: a seam wrapped round a plate's end is entered from the
+    other face when reversed). The seam's torch vector, turned to point from the approach
+    point into the joint, when the orientation is missing."""
+    if entry.rpy_deg is not None:
+        from olp_core.geometry.rotations import matrix_from_rpy_deg
+
+        z = matrix_from_rpy_deg(*entry.rpy_deg)[:, 2]
+        return (float(z[0]), float(z[1]), float(z[2]))
     t = seam.torch
     if _dot(t, _sub(entry.position, approach.position)) < 0:
         t = _scale(t, -1.0)
@@ -326,8 +351,20 @@ def _path_role(i: int, n: int, tp: TeachingPoint) -> str:
     return "mid" if tp.role == "mid" else "end"
 
 
+def _touch_insets(o: PlanOptions, first_segment_mm: float) -> list[float]:
+    """Insets tried for a touch pair, mm: the option's, then at the entry point, then two
+    and three times as far in; none beyond half the first path segment."""
+    step = o.touch_inset_mm if o.touch_inset_mm > 0 else 20.0
+    out: list[float] = []
+    for x in (o.touch_inset_mm, 0.0, 2 * step, 3 * step):
+        x = min(x, 0.5 * first_segment_mm)
+        if x not in out:
+            out.append(x)
+    return out
+
+
 def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | None, pts: _Points,
-                steps: list[Step], o: PlanOptions, boxes=()) -> TeachingPoint:
+                steps: list[Step], o: PlanOptions, boxes=(), rays=None) -> tuple[TeachingPoint, str | None]:
     path = weld_path_of_visit(seam, reversed_)
     approach, retreat = (seam.retreat, seam.approach) if reversed_ else (seam.approach, seam.retreat)
     sid = seam.id
@@ -353,23 +390,41 @@ def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | 
 
     entry = path[0]
     along = entry_tangent(path)
+    problem: str | None = None
     if o.touch and seam.geometry_class in TOUCH_CLASSES and along is not None:
         torch = _torch_into_joint(seam, entry, approach)
         dirs = touch_directions(torch, along, o.touch_axis_snap_deg)
         t_perp = _unit(_sub(torch, _scale(along, _dot(torch, along))))
         if dirs is not None and t_perp is not None:
             web, plate = dirs
-            inset = min(o.touch_inset_mm, 0.5 * math.dist(path[0].position, path[1].position))
-            touch_at = _sub(entry.position, _scale(along, -inset))  # on the seam, inside the plates' ends
-            touch_start = _sub(touch_at, _scale(t_perp, math.sqrt(2.0) * o.touch_standoff_mm))
-            steps.append(Step(kind="move_linear", point=pts.name(touch_start, entry.rpy_deg, "approach", sid),
-                              speed_mm_s=o.approach_speed_mm_s, seam=sid))
-            steps.append(Step(kind="touch", direction=web, distance_mm=o.touch_distance_mm,
-                              speed_mm_s=o.touch_speed_mm_s, seam=sid))
-            steps.append(Step(kind="shift", offset_mm=_round(_scale(web, -o.touch_backoff_mm), 1),
-                              speed_mm_s=o.shift_speed_mm_s, seam=sid))
-            steps.append(Step(kind="touch", direction=plate, distance_mm=o.touch_distance_mm,
-                              speed_mm_s=o.touch_speed_mm_s, seam=sid))
+            touch_start, reasons = None, []
+            for inset in _touch_insets(o, math.dist(path[0].position, path[1].position)):
+                touch_at = _sub(entry.position, _scale(along, -inset))  # on the seam, inside the plates' ends
+                start = _sub(touch_at, _scale(t_perp, math.sqrt(2.0) * o.touch_standoff_mm))
+                why = None
+                if rays is not None:
+                    from olp_core.touch_check import search_directions_along_plate_normals, touch_pair_problem
+
+                    web, plate = (_snap(d, o.touch_axis_snap_deg) for d in search_directions_along_plate_normals(
+                        rays, _round(start, 1), *dirs, distance_mm=o.touch_distance_mm))
+                    why = touch_pair_problem(rays, touch_at, _round(start, 1), web, plate,
+                                             backoff_mm=o.touch_backoff_mm, distance_mm=o.touch_distance_mm,
+                                             tolerance_mm=o.touch_tolerance_mm)
+                if why is None:
+                    touch_start = start
+                    break
+                reasons.append(f"inset {inset:g} mm: {why}")
+            if touch_start is None:
+                problem = "no sound touch pair (" + "; ".join(reasons) + ")"
+            else:
+                steps.append(Step(kind="move_linear", point=pts.name(touch_start, entry.rpy_deg, "approach", sid),
+                                  speed_mm_s=o.approach_speed_mm_s, seam=sid))
+                steps.append(Step(kind="touch", direction=web, distance_mm=o.touch_distance_mm,
+                                  speed_mm_s=o.touch_speed_mm_s, seam=sid))
+                steps.append(Step(kind="shift", offset_mm=_round(_scale(web, -o.touch_backoff_mm), 1),
+                                  speed_mm_s=o.shift_speed_mm_s, seam=sid))
+                steps.append(Step(kind="touch", direction=plate, distance_mm=o.touch_distance_mm,
+                                  speed_mm_s=o.touch_speed_mm_s, seam=sid))
 
     n = len(path)
     names = [pts.name(tp.position, tp.rpy_deg, _path_role(i, n, tp), sid) for i, tp in enumerate(path)]
@@ -389,7 +444,7 @@ def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | 
     steps.append(Step(kind="arc_off", seam=sid))
     steps.append(Step(kind="move_linear", point=pts.name(retreat.position, retreat.rpy_deg, "retreat", sid),
                       speed_mm_s=o.approach_speed_mm_s, seam=sid))
-    return retreat
+    return retreat, problem
 
 
 def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: str,
@@ -420,7 +475,13 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
     robots = {r.name for r in cell.robots}
     programs: list[NeutralProgram] = []
     skipped: list[SkippedSeam] = []
+    untouched: list[SkippedSeam] = []
     boxes = plate_boxes_from_block(block, cell)
+    rays = None
+    if block is not None and block.geometry.meshes and o.touch:
+        from olp_core.geometry.raycast import BlockRays
+
+        rays = BlockRays.from_block(block, cell.placement)
     for rs in sequence.robots:
         if rs.robot not in robots:
             raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(robots))}")
@@ -435,7 +496,9 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
                 skipped.append(SkippedSeam(seam=seam.id, robot=rs.robot,
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
                 continue
-            retreat = _plan_visit(seam, visit.reversed, prev, pts, steps, o, boxes)
+            retreat, problem = _plan_visit(seam, visit.reversed, prev, pts, steps, o, boxes, rays)
+            if problem is not None:
+                untouched.append(SkippedSeam(seam=seam.id, robot=rs.robot, reason=problem))
             prev = (seam, retreat)
         if prev is None:
             continue
@@ -445,7 +508,7 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
         steps.append(Step(kind="home", speed_pct=o.travel_speed_pct))
         programs.append(NeutralProgram(name=f"{block_name}_{rs.robot}", robot=rs.robot, block=block_name,
                                        points=pts.points, steps=steps))
-    return PlanResult(programs=programs, skipped=skipped)
+    return PlanResult(programs=programs, skipped=skipped, untouched=untouched)
 
 
 def neutral_programs_from_sequence(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: str,

@@ -87,6 +87,8 @@ def _execute(bound: BoundStage, impl: Any, ctx: StageContext, valid: ValidJob) -
         plan = plan_programs(st.seams, st.sequence, ctx.cell, st.block.name, valid.plan_options, block=st.block)
         for skipped in plan.skipped:
             ctx.warn(f"seam {skipped.seam} ({skipped.robot}): not programmed: {skipped.reason}")
+        for seam in plan.untouched:
+            ctx.warn(f"seam {seam.seam} ({seam.robot}): welded without touch sensing: {seam.reason}")
         return impl.write(plan.programs, ctx)
     if stage == "link":
         return impl.send(st.programs, ctx)

@@ -15,8 +15,12 @@ from olp_core.planning import PlanOptions, neutral_programs_from_sequence, plan_
 TORCH = (0.7071, 0.0, -0.7071)
 
 
+RPY = (135.0, 0.0, 90.0)
+"""Tool z along TORCH, tool x along +Y (the seams' travel)."""
+
+
 def _tp(role, p):
-    return TeachingPoint(role=role, position=p, rpy_deg=(180.0, -45.0, 90.0))
+    return TeachingPoint(role=role, position=p, rpy_deg=RPY)
 
 
 def seam(sid, points, roles=None, geometry="horizontal_line", **kw) -> Seam:

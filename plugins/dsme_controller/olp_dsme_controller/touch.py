@@ -18,10 +18,8 @@ contact the program was planned for by casting the same ray against the CAD mesh
 Their difference, along the search direction, is the deviation the touch found; the
 interpreter turns it into the shift that corrects the following points.
 
-trimesh's ray queries need a broad-phase index over the triangles' bounds (normally an
-R-tree from the optional ``rtree`` package). :class:`TriangleBoundsIndex` provides the
-same two members (``bounds``, ``intersection``) with numpy, so no extra dependency is
-needed.
+The ray queries are the core's (:class:`olp_core.geometry.raycast.BlockRays`, the same
+the planner uses to check that a planned search meets the plates it is meant for).
 """
 
 from __future__ import annotations
@@ -34,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from olp_core.errors import UserInputError
+from olp_core.geometry.raycast import BlockRays
 
 MAX_TRIANGLES = 2_000_000
 """Bound on the triangles of one block, to keep a block transfer's memory bounded."""
@@ -75,29 +74,6 @@ def rz_matrix(deg: float) -> np.ndarray:
     a = math.radians(deg)
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-class TriangleBoundsIndex:
-    """Broad phase for :func:`trimesh.ray.ray_triangle.ray_triangle_id`: the triangles
-    whose axis-aligned bounds overlap a query box (the part of an ``rtree.Index`` it uses).
-
-    Parameters
-    ----------
-    triangles : ndarray, shape (n, 3, 3)
-        Triangle corners, mm.
-    """
-
-    def __init__(self, triangles: np.ndarray) -> None:
-        self._lo = triangles.min(axis=1)
-        self._hi = triangles.max(axis=1)
-        self.bounds = np.concatenate([self._lo.min(axis=0), self._hi.max(axis=0)]) if len(triangles) else \
-            np.zeros(6)
-
-    def intersection(self, box: np.ndarray) -> np.ndarray:
-        """Indices of triangles whose bounds overlap ``box`` = (xmin, ymin, zmin, xmax, ymax, zmax)."""
-        box = np.asarray(box, float)
-        ok = np.all(self._lo <= box[3:], axis=1) & np.all(self._hi >= box[:3], axis=1)
-        return np.nonzero(ok)[0]
 
 
 @dataclass
@@ -159,16 +135,12 @@ class BlockWorld:
         self.deviation = deviation or Deviation()
         tris = [v[f] for _, v, f in meshes if len(f)]
         tri_o = np.concatenate(tris, axis=0) if tris else np.zeros((0, 3, 3))
-        area2 = np.linalg.norm(np.cross(tri_o[:, 1] - tri_o[:, 0], tri_o[:, 2] - tri_o[:, 0]), axis=1)
-        tri_o = tri_o[area2 > 1e-9]  # degenerate triangles cannot be touched
-        self.triangle_count = int(len(tri_o))
         origin = np.array(self.placement[:3])
-        self._cad = tri_o @ rz_matrix(self.placement[3]).T + origin
+        self._cad = BlockRays(tri_o @ rz_matrix(self.placement[3]).T + origin)
+        self.triangle_count = int(len(self._cad.triangles))
         d = self.deviation
-        self._real = (self._cad - origin) @ rz_matrix(d.rz_deg).T + origin + np.array([d.x_mm, d.y_mm, d.z_mm])
-        self._cad_index = TriangleBoundsIndex(self._cad) if self.triangle_count else None
-        self._real_index = TriangleBoundsIndex(self._real) if self.triangle_count else None
-        self._cad_normals, self._real_normals = _normals(self._cad), _normals(self._real)
+        self._real = BlockRays((self._cad.triangles - origin) @ rz_matrix(d.rz_deg).T + origin
+                               + np.array([d.x_mm, d.y_mm, d.z_mm]))
 
     def with_deviation(self, deviation: Deviation) -> "BlockWorld":
         return BlockWorld(self.meshes, self.placement, deviation, self.name)
@@ -178,23 +150,11 @@ class BlockWorld:
                 "placement": list(self.placement), "deviation": self.deviation.as_dict()}
 
     @staticmethod
-    def _first_hit(tris: np.ndarray, normals: np.ndarray, index: TriangleBoundsIndex | None,
-                   origin: np.ndarray, direction: np.ndarray, max_mm: float) -> tuple[float, int] | None:
+    def _first_hit(rays: BlockRays, origin: np.ndarray, direction: np.ndarray,
+                   max_mm: float) -> tuple[float, int] | None:
         """(distance mm, triangle index) of the first plate along the ray within ``max_mm``."""
-        from trimesh.ray.ray_triangle import ray_triangle_id
-
-        if index is None:
-            return None
-        tri_ids, _, locations = ray_triangle_id(tris, origin[None, :], direction[None, :],
-                                                triangles_normal=normals, tree=index, multiple_hits=True)
-        if not len(locations):
-            return None
-        dist = (np.asarray(locations) - origin) @ direction
-        ok = (dist >= -1e-9) & (dist <= max_mm + 1e-9)
-        if not ok.any():
-            return None
-        i = int(np.argmin(np.where(ok, dist, np.inf)))
-        return float(dist[i]), int(tri_ids[i])
+        dist, tri = rays.first_hits(origin[None, :], direction, max_mm)
+        return None if tri[0] < 0 else (float(dist[0]), int(tri[0]))
 
     def touch(self, origin_mm: Any, direction: Any, max_mm: float) -> TouchResult:
         """Search from ``origin_mm`` (TCP in {W}, mm) along ``direction`` for at most ``max_mm``.
@@ -211,25 +171,18 @@ class BlockWorld:
         if n == 0.0:
             raise ValueError("touch direction is the zero vector")
         d = d / n
-        found = self._first_hit(self._real, self._real_normals, self._real_index, o, d, max_mm)
+        found = self._first_hit(self._real, o, d, max_mm)
         # the planned contact may lie a little beyond the search length (the block is nearer
         # or farther than drawn); search the CAD block over twice the length
-        nominal = self._first_hit(self._cad, self._cad_normals, self._cad_index, o, d, 2.0 * max_mm)
+        nominal = self._first_hit(self._cad, o, d, 2.0 * max_mm)
         injected = None
         if found is not None:
-            normal = self._real_normals[found[1]]
+            normal = self._real.normals[found[1]]
             dn = float(normal @ d)
             t = np.array([self.deviation.x_mm, self.deviation.y_mm, self.deviation.z_mm])
             injected = float(t @ normal) / dn if abs(dn) > 1e-12 else None
         return TouchResult(tuple(map(float, o)), tuple(map(float, d)), float(max_mm),
                            None if found is None else found[0], None if nominal is None else nominal[0], injected)
-
-
-def _normals(tris: np.ndarray) -> np.ndarray:
-    if not len(tris):
-        return np.zeros((0, 3))
-    n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
-    return n / np.linalg.norm(n, axis=1)[:, None]
 
 
 # --------------------------------------------------------------------------------------

@@ -14,7 +14,14 @@ FILLET_TORCH = (0.7071, 0.0, -0.7071)
 """Torch of a horizontal fillet against a web facing -X: 45° down, pointing +X."""
 
 
-def _tp(role, p, rpy=(180.0, -45.0, 90.0)):
+def torch_rpy(torch, travel) -> tuple[float, float, float]:
+    """The teaching-point orientation of a torch and travel direction (tool z along the torch)."""
+    from olp_core.geometry.rotations import matrix_from_torch, rpy_deg_from_matrix
+
+    return tuple(round(a, 3) for a in rpy_deg_from_matrix(matrix_from_torch(torch, travel)))
+
+
+def _tp(role, p, rpy):
     return TeachingPoint(role=role, position=p, rpy_deg=rpy)
 
 
@@ -24,10 +31,12 @@ def make_seam(sid, points, *, geometry="horizontal_line", position="H", torch=FI
     roles = roles or (["start"] + ["end"] * (len(points) - 1) if len(points) > 1 else ["start"])
     a, b = points[0], points[-1]
     back = lambda p: tuple(p[i] - clearance * torch[i] for i in range(3))  # noqa: E731
+    travel = tuple(points[1][i] - a[i] for i in range(3)) if len(points) > 1 else (0.0, 1.0, 0.0)
+    rpy = torch_rpy(torch, travel)
     return Seam(id=sid, joint="J-1", position=position, geometry_class=geometry, length_mm=500.0,
                 thickness_mm=thickness, leg_mm=leg, torch=torch,
-                points=[_tp(r, p) for r, p in zip(roles, points)],
-                approach=_tp("approach", back(a)), retreat=_tp("retreat", back(b)), **kw)
+                points=[_tp(r, p, rpy) for r, p in zip(roles, points)],
+                approach=_tp("approach", back(a), rpy), retreat=_tp("retreat", back(b), rpy), **kw)
 
 
 def two_robot_cell() -> Cell:
