@@ -23,7 +23,7 @@ from olp_core.errors import UserInputError
 from olp_core.motion.trajectory import Trajectory
 from olp_core.plugins import load_plugins
 from olp_core.robots import RobotModel
-from olp_core.scene.build import sample_indices
+from olp_core.scene.build import sample_indices, static_pose
 from olp_core.scene.usd import UsdSceneExporter
 from olp_core.stages import CheckReport, LinkReport, RobotRun
 
@@ -351,3 +351,10 @@ def test_reads_the_checker_npz_trajectory(ctx):
                                rows_r1()[13])
     got = np.array(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode(13))).T
     assert np.abs(got[:3, 3] - expected["link3"][:3, 3]).max() < 1e-6
+
+
+def test_static_pose_is_the_first_weld_then_the_first_sample():
+    qs = np.arange(12.0).reshape(4, 3)
+    assert static_pose((qs, [0, 1, 2, 3], None, [], {"arcOn": [False, False, True, True]}, 4)).tolist() == [6, 7, 8]
+    assert static_pose((qs, [0, 1, 2, 3], None, [], {"arcOn": [False] * 4}, 4)).tolist() == [0, 1, 2]
+    assert static_pose((qs[:1], [0.0], None, [], {"trajectorySource": "home"}, 0)).tolist() == [0, 1, 2]

@@ -4,7 +4,8 @@ Files, all in the run's ``scene/`` folder:
 
 - ``<usd_name>`` (default ``scene.usdc``): the animated scene (layout in
   :mod:`olp_core.scene.usd_stage`);
-- ``scene.glb``: the static scene (plates, seams as tubes, robots at home), Y-up;
+- ``scene.glb``: the static scene (plates, seams as tubes, each robot at its first
+  weld: the first kept sample with the arc on, else its first sample, else home), Y-up;
 - ``preview.png``: top and isometric views of the same.
 
 Which motion each robot shows follows :mod:`olp_core.scene.inputs` (the controller
@@ -38,6 +39,22 @@ def sample_indices(n: int, max_samples: int | None) -> list[int]:
     if ks[-1] != n - 1:
         ks.append(n - 1)
     return ks
+
+
+def static_pose(motion) -> np.ndarray:
+    """The robot's configuration for the static GLB/PNG: the first kept sample with the arc
+    on, else the first sample (home when the robot has no motion). On a shared gantry every
+    robot's home is the same, so drawing them at home would stack them on top of one another.
+
+    ``motion`` is ``(qs, codes, values, names, extra, n)`` as built by :func:`export_scene`.
+    """
+    qs, extra = motion[0], motion[4]
+    arc = extra.get("arcOn")
+    if arc:
+        on = [i for i, a in enumerate(arc) if a]
+        if on:
+            return qs[on[0]]
+    return qs[0]
 
 
 def _visits(sequence) -> dict[str, tuple[str, int, bool]]:
@@ -137,16 +154,17 @@ def export_scene(ctx, options) -> SceneReport:
             tube = tube_along(pl, options.seam_width_mm / 2000.0)
             if tube is not None:
                 tubes.append(Part(f"seam_{seam_prims[seam.id]}", tube, rgb))
-        robots_home = [p for inst in instances for p in robot_parts_at(inst, inst.home_q, robot_parts[inst.name])]
+        robots_posed = [p for inst in instances
+                        for p in robot_parts_at(inst, static_pose(motion[inst.name]), robot_parts[inst.name])]
         if options.glb:
             glb_path = ctx.output_path("scene", "scene.glb")
-            glb_writer.write_glb(glb_path, plates + tubes + robots_home)
+            glb_writer.write_glb(glb_path, plates + tubes + robots_posed)
             files.append(ctx.relative(glb_path))
         if options.png:
             png_path = ctx.output_path("scene", "preview.png")
             pts = np.array([tp.position for s in (seams.seams if seams is not None else []) for tp in s.points],
                            float).reshape(-1, 3) / 1000.0
-            preview.write_preview_png(png_path, plates + robots_home, lines, pts,
+            preview.write_preview_png(png_path, plates + robots_posed, lines, pts,
                                       f"{ctx.job_name}: {block.name if block is not None else 'no block'}")
             files.append(ctx.relative(png_path))
 
