@@ -76,9 +76,6 @@ class KinematicChecker(Checker):
         plan: dict[str, Any] = Field(default_factory=dict, description="options of the program planner "
                                      "(olp_core.planning.PlanOptions) when the runner does not pass the job's "
                                      "'plan' section as ctx.plan_options; must equal the job's 'plan'")
-        # kept for old job files; the planned program's own speeds are used
-        approach_speed_mm_s: float = Field(100.0, gt=0, description="unused: the plan's approach speed applies")
-        travel_speed_pct: float = Field(100.0, gt=0, le=100, description="unused: the plan's travel speed applies")
 
     def check(self, ctx: "StageContext") -> CheckReport:
         o = self.options
