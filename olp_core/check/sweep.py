@@ -207,6 +207,7 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     self_groups = _self_pair_groups(world, traj.robot, list(traj.joint_names), pairs, g, pos)
     next_self = 0
     line_change = np.concatenate([np.nonzero(np.diff(line_arr))[0] + 1, [k_all]]) if k_all else np.zeros(1, int)
+    flips = np.nonzero(contact[1:] != contact[:-1])[0] + 1  # samples where the tip rule changes
     k = 0
     while k < k_all:
         world.place(traj.robot, pos[k], traj.joint_names)
@@ -248,9 +249,9 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
             if np.isfinite(d):
                 nxt = min(nxt, int(np.searchsorted(cum, cum[k] + d - margin, side="left")))
         # never step over a change of the tip rule (contact lines)
-        ch = np.nonzero(contact[k + 1:] != contact[k])[0]
-        if len(ch):
-            nxt = min(nxt, k + 1 + int(ch[0]))
+        c = int(np.searchsorted(flips, k, side="right"))
+        if c < len(flips):
+            nxt = min(nxt, int(flips[c]))
         if nxt >= k_all and k < k_all - 1:
             nxt = k_all - 1
         k = max(k + 1, nxt)
