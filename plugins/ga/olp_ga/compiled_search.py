@@ -147,6 +147,24 @@ def _move_chain(o, fl, pos, IN, OUT, s, e, j, rev, bo, bi, bu):
 
 
 @njit(cache=True)
+def _two_opt_delta(C, IN, OUT, i, j):
+    """Cost change of the 2-opt removing edges ``e_i`` and ``e_j`` (``i < j``)."""
+    K = IN.size
+    return (C[OUT[i], OUT[j]] + C[IN[i + 1], IN[(j + 1) % K]] - C[OUT[i], IN[i + 1]]
+            - C[OUT[j], IN[(j + 1) % K]])
+
+
+@njit(cache=True)
+def _insertion_delta(C, IN, OUT, j, x, y, rev, g0):
+    """Cost change of moving a chain with end nodes ``x`` (first) and ``y`` (last), whose
+    removal saves ``g0``, into edge ``e_j`` (walked ``y .. x`` when ``rev``)."""
+    oj = OUT[j]
+    ij = IN[(j + 1) % IN.size]
+    add = C[oj, y] + C[x, ij] if rev else C[oj, x] + C[y, ij]
+    return add - C[oj, ij] - g0
+
+
+@njit(cache=True)
 def _best_insertion(C, near, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps):
     """Cheapest edge ``e_j`` to insert the removed chain ``s .. e`` into, and its delta.
 
@@ -186,13 +204,7 @@ def _best_insertion(C, near, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps):
                 rev = end == (0 if t == nk else 1)
             if jj >= s - 1 and jj <= e:
                 continue
-            oj = OUT[jj]
-            ij = IN[(jj + 1) % K]
-            if rev:
-                add = C[oj, y] + C[x, ij]
-            else:
-                add = C[oj, x] + C[y, ij]
-            d = add - C[oj, ij] - g0
+            d = _insertion_delta(C, IN, OUT, jj, x, y, rev, g0)
             if d < best:
                 best = d
                 bj = jj
@@ -242,8 +254,7 @@ def _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps):
                     continue
                 i = min((p - 1) % K, (q - 1) % K)
                 jj = max((p - 1) % K, (q - 1) % K)
-            d = (C[OUT[i], OUT[jj]] + C[IN[i + 1], IN[(jj + 1) % K]] - C[OUT[i], IN[i + 1]]
-                 - C[OUT[jj], IN[(jj + 1) % K]])
+            d = _two_opt_delta(C, IN, OUT, i, jj)
             if d < best:
                 best = d
                 kind = 1
@@ -263,8 +274,7 @@ def _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps):
                 i, jj = 0, p - 1
             if i >= jj:
                 continue
-            d = (C[OUT[i], OUT[jj]] + C[IN[i + 1], IN[(jj + 1) % K]] - C[OUT[i], IN[i + 1]]
-                 - C[OUT[jj], IN[(jj + 1) % K]])
+            d = _two_opt_delta(C, IN, OUT, i, jj)
             if d < best:
                 best = d
                 kind = 1
@@ -326,8 +336,7 @@ def _end_move(C, o, IN, OUT, or_max, eps):
         for w in range(2):
             i = 0 if w == 0 else q
             jj = q if w == 0 else K - 1
-            d = (C[OUT[i], OUT[jj]] + C[IN[i + 1], IN[(jj + 1) % K]] - C[OUT[i], IN[i + 1]]
-                 - C[OUT[jj], IN[(jj + 1) % K]])
+            d = _two_opt_delta(C, IN, OUT, i, jj)
             if d < best:
                 best = d
                 kind = 1
@@ -346,14 +355,8 @@ def _end_move(C, o, IN, OUT, or_max, eps):
             for jj in (0, K - 1):
                 if jj >= s - 1 and jj <= e:
                     continue
-                oj = OUT[jj]
-                ij = IN[(jj + 1) % K]
                 for r in range(2):
-                    if r == 1:
-                        add = C[oj, y] + C[x, ij]
-                    else:
-                        add = C[oj, x] + C[y, ij]
-                    d = add - C[oj, ij] - g0
+                    d = _insertion_delta(C, IN, OUT, jj, x, y, r == 1, g0)
                     if d < best:
                         best = d
                         kind = 2
@@ -406,6 +409,14 @@ def _local_search(C, near, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, 
 
 
 @njit(cache=True)
+def _cheaper(a, b):
+    """``(a, 0)`` when ``a <= b``, else ``(b, 1)``: the cheaper of two DP states and which."""
+    if a <= b:
+        return a, 0
+    return b, 1
+
+
+@njit(cache=True)
 def _dp_flips(C, first, last, canflip, o, fl, st0, st1, back):
     """Cheapest orientations for the fixed cyclic order ``o``; writes ``fl``, returns the cost.
 
@@ -430,38 +441,16 @@ def _dp_flips(C, first, last, canflip, o, fl, st0, st1, back):
             o1 = first[cp]
             i0 = first[cn]
             i1 = last[cn]
-            a0 = c0 + C[o0, i0]
-            b0 = c1 + C[o1, i0]
-            if a0 <= b0:
-                n0 = a0
-                back[p, 0] = 0
-            else:
-                n0 = b0
-                back[p, 0] = 1
+            n0, back[p, 0] = _cheaper(c0 + C[o0, i0], c1 + C[o1, i0])
             if canflip[cn]:
-                a1 = c0 + C[o0, i1]
-                b1 = c1 + C[o1, i1]
-                if a1 <= b1:
-                    n1 = a1
-                    back[p, 1] = 0
-                else:
-                    n1 = b1
-                    back[p, 1] = 1
+                n1, back[p, 1] = _cheaper(c0 + C[o0, i1], c1 + C[o1, i1])
             else:
-                n1 = inf
-                back[p, 1] = 0
+                n1, back[p, 1] = inf, 0
             c0 = n0
             c1 = n1
         cl = o[K - 1]
         ins0 = first[c0p] if s0 == 0 else last[c0p]
-        f0 = c0 + C[last[cl], ins0]
-        f1 = c1 + C[first[cl], ins0]
-        if f0 <= f1:
-            fin = f0
-            s = 0
-        else:
-            fin = f1
-            s = 1
+        fin, s = _cheaper(c0 + C[last[cl], ins0], c1 + C[first[cl], ins0])
         if fin < best:
             best = fin
             best_s0 = s0
