@@ -40,7 +40,8 @@ def instances(seed: int):
     yield "table2-l1 (21, open, deg)", TaskProblem.from_points(joint_l1_matrix(q)), 98.751
     rng = np.random.default_rng(seed)
     for n in (50, 100, 150):
-        yield f"uniform-{n} (closed, mm)", TaskProblem.from_points(_dist(rng.uniform(0, 1000, (n, 2))), closed=True), None
+        yield (f"uniform-{n} (closed, mm)",
+               TaskProblem.from_points(_dist(rng.uniform(0, 1000, (n, 2))), closed=True), None)
     yield "seams-150 (dir., open, mm)", TaskProblem.from_seams(_seam_ends(rng, 150)), None
 
 
@@ -120,7 +121,8 @@ def peer_rows(problem):
         tour = np.asarray(elkai.DistanceMatrix(D).solve_tsp(runs=10)[:-1])
         dt = time.perf_counter() - t0
         ok = tour_is_feasible(nm, tour)
-        rows.append(("elkai LKH-3 (runs=10)", order_cost(problem, *tasks_from_tour(nm, tour)) if ok else float("nan"), dt))
+        rows.append(("elkai LKH-3 (runs=10)",
+                     order_cost(problem, *tasks_from_tour(nm, tour)) if ok else float("nan"), dt))
     return rows
 
 

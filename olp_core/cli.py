@@ -81,8 +81,10 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
     @app.command()
     def run(
         job: Path = typer.Argument(..., help="The job file (YAML)."),
-        out: Optional[Path] = typer.Option(None, "--out", help="Output folder (default: the job's, or out/<job name>)."),
-        from_stage: Optional[str] = typer.Option(None, "--from", help="Rerun from this stage, reusing saved artifacts."),
+        out: Optional[Path] = typer.Option(None, "--out",
+                                           help="Output folder (default: the job's, or out/<job name>)."),
+        from_stage: Optional[str] = typer.Option(None, "--from",
+                                                 help="Rerun from this stage, reusing saved artifacts."),
         seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Random seed (overrides the job's)."),
         as_json: bool = typer.Option(False, "--json", help="Print summary.json instead of the report."),
         debug: bool = typer.Option(False, "--debug", help="Show full tracebacks."),

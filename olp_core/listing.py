@@ -37,6 +37,7 @@ def stage_rows(plugins: Plugins) -> list[dict[str, Any]]:
     rows = []
     for e in sorted(registry.entries.values(), key=lambda e: (order.index(e.kind), e.name)):
         k = registry.kinds[e.kind]
-        desc = e.impl.describe() if hasattr(e.impl, "describe") else ((e.impl.__doc__ or "").strip().splitlines() or [""])[0]
+        desc = (e.impl.describe() if hasattr(e.impl, "describe")
+                else ((e.impl.__doc__ or "").strip().splitlines() or [""])[0])
         rows.append({"stage": k.stage, "kind": k.label, "name": e.name, "plugin": e.plugin, "description": desc})
     return rows

@@ -62,8 +62,8 @@ def staged_output(target: Path, *, copy_existing: bool = False) -> Iterator[Path
         target.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
     except OSError as exc:
-        raise UserInputError(f"cannot create the output folder: {exc.strerror or exc} ({exc.filename or target.parent})",
-                             path=target) from None
+        raise UserInputError(f"cannot create the output folder: {exc.strerror or exc} "
+                             f"({exc.filename or target.parent})", path=target) from None
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private; the output is an ordinary folder

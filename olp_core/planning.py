@@ -89,9 +89,11 @@ class PlanOptions(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    clearance_mm: float = Field(100.0, gt=0, description="height of the via points above the highest point of the two seams, mm")
+    clearance_mm: float = Field(100.0, gt=0, description="height of the via points above the highest point of the "
+                                "two seams, mm")
     travel_speed_pct: float = Field(30.0, gt=0, le=100, description="joint moves (home, via, approach), % of maximum")
-    approach_speed_mm_s: float = Field(80.0, gt=0, description="linear moves to the touch start, weld start and retreat, mm/s")
+    approach_speed_mm_s: float = Field(80.0, gt=0, description="linear moves to the touch start, weld start and "
+                                       "retreat, mm/s")
     touch: bool = Field(True, description="touch-sense the plates before welding where the geometry allows")
     touch_speed_mm_s: float = Field(35.0, gt=0, description="search speed of a touch, mm/s")
     touch_distance_mm: float = Field(100.0, gt=0, description="longest search of a touch, mm")
@@ -105,7 +107,8 @@ class PlanOptions(BaseModel):
                                       "both searches meet the seam's plates for every such offset (other insets "
                                       "are tried, else the seam is welded untouched, with a warning), mm")
     shift_speed_mm_s: float = Field(30.0, gt=0, description="speed of the back-off move, mm/s")
-    touch_axis_snap_deg: float = Field(5.0, ge=0, lt=45, description="snap a search direction to an axis within this angle, deg")
+    touch_axis_snap_deg: float = Field(5.0, ge=0, lt=45, description="snap a search direction to an axis within "
+                                       "this angle, deg")
     weld_speed_mm_s: float = Field(6.0, gt=0, description="weld travel speed when a seam has no conditions, mm/s")
     via_corridor_mm: float = Field(300.0, ge=0, description="half width of the corridor between via points whose "
                                    "plates the via height clears (needs the block), mm")

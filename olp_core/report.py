@@ -73,8 +73,10 @@ def robots_comparison(seq) -> Table:
     t.add_column("1 robot", justify="right")
     t.add_column(f"{n} robots", justify="right")
     weld = sum(r.weld_mm for r in seq.robots)
-    t.add_row("travel between seams (mm)", _fmt(d.get("single_robot_travel_mm")), _fmt(sum(r.travel_mm for r in seq.robots)))
-    t.add_row("longest robot: travel (mm)", _fmt(d.get("single_robot_travel_mm")), _fmt(d.get("multi_robot_max_travel_mm")))
+    t.add_row("travel between seams (mm)", _fmt(d.get("single_robot_travel_mm")),
+              _fmt(sum(r.travel_mm for r in seq.robots)))
+    t.add_row("longest robot: travel (mm)", _fmt(d.get("single_robot_travel_mm")),
+              _fmt(d.get("multi_robot_max_travel_mm")))
     t.add_row("longest robot: weld + travel (mm)", _fmt(d.get("single_robot_makespan_mm")), _fmt(d.get("makespan_mm")))
     t.add_row("weld length (mm)", _fmt(weld), " / ".join(_fmt(r.weld_mm, 0) for r in seq.robots))
     return t
@@ -91,7 +93,8 @@ def render_run_report(result, console: Console) -> None:
         stages.add_column(col)
     stages.add_column("time (s)", justify="right")
     for t in s["stages"]:
-        stages.add_row(t["stage"], t["use"], t["plugin"], f"{t['seconds']:.3f}" + ("" if t.get("rerun", True) else " (saved)"))
+        stages.add_row(t["stage"], t["use"], t["plugin"],
+                       f"{t['seconds']:.3f}" + ("" if t.get("rerun", True) else " (saved)"))
     parts.append(stages)
 
     if st.seams is not None:

@@ -158,7 +158,8 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
                 impl = bound.instantiate()
                 artifact = _execute(bound, impl, ctx, valid)
                 if not isinstance(artifact, artifact_model(spec.stage)):
-                    raise TypeError(f"returned {type(artifact).__name__}, expected {artifact_model(spec.stage).__name__}")
+                    raise TypeError(f"returned {type(artifact).__name__}, "
+                                    f"expected {artifact_model(spec.stage).__name__}")
             except BaseException as exc:
                 hook.olp_on_stage_error(stage=spec, ctx=ctx, error=exc)
                 if isinstance(exc, (KeyboardInterrupt, SystemExit)):

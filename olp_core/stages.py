@@ -23,7 +23,7 @@ class Options(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
-class Implementation(ABC):
+class Implementation(ABC):  # noqa: B024 - common base of the stage ABCs; the abstract methods live in the subclasses
     """Common base: holds validated options."""
 
     Options: ClassVar[type[Options]] = Options

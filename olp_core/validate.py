@@ -58,7 +58,8 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
         except ValidationError as exc:
             for err in exc.errors():
                 loc = ("stages", i, "options", *err.get("loc", ()))
-                msg = "unknown option" if err.get("type") == "extra_forbidden" else err.get("msg", "invalid").removeprefix("Value error, ")
+                msg = ("unknown option" if err.get("type") == "extra_forbidden"
+                       else err.get("msg", "invalid").removeprefix("Value error, "))
                 problems.append(_problem(loaded, loc, f"{msg} (options of {kind.label} {spec.use!r})"))
             continue
         if spec.input is not None:
@@ -85,7 +86,8 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
         plan_options = PlanOptions.model_validate(job.plan)
     except ValidationError as exc:
         for err in exc.errors():
-            msg = "unknown option" if err.get("type") == "extra_forbidden" else err.get("msg", "invalid").removeprefix("Value error, ")
+            msg = ("unknown option" if err.get("type") == "extra_forbidden"
+                   else err.get("msg", "invalid").removeprefix("Value error, "))
             problems.append(_problem(loaded, ("plan", *err.get("loc", ())), msg))
     return problems, bound, plan_options
 

@@ -93,7 +93,8 @@ def test_inspect_chooses_the_reader_by_content(toy_plugins, tmp_path):
 def test_help_is_fast_and_imports_nothing_heavy():
     code = ("import sys, time; t=time.perf_counter(); from olp_core.cli import build_app; "
             "app=build_app(); import typer.main as m; m.get_command(app); "
-            "heavy=[n for n in ('numpy','pinocchio','trimesh','pxr','fcl','scipy','matplotlib','numba') if n in sys.modules]; "
+            "heavy=[n for n in ('numpy','pinocchio','trimesh','pxr','fcl','scipy','matplotlib','numba') "
+            "if n in sys.modules]; "
             "print(heavy)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", out.stdout + out.stderr

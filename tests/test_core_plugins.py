@@ -42,7 +42,7 @@ def test_duplicate_name_is_an_error_naming_both_plugins():
 
     plugins = load_plugins(entry_points=False, extra=[("first", A()), ("second", B())])
     with pytest.raises(DuplicateImplementationError) as exc:
-        plugins.registry
+        _ = plugins.registry
     assert "'first'" in str(exc.value) and "'second'" in str(exc.value) and "'dup'" in str(exc.value)
 
 
@@ -53,7 +53,7 @@ def test_duplicate_with_a_builtin_name_names_the_core():
             register("as-read", _Seq)
 
     with pytest.raises(DuplicateImplementationError, match="by plugin 'olp-core' and by plugin 'x'"):
-        load_plugins(entry_points=False, extra=[("x", A())]).registry
+        _ = load_plugins(entry_points=False, extra=[("x", A())]).registry
 
 
 def test_unknown_hook_is_rejected_by_check_pending():
@@ -73,7 +73,7 @@ def test_wrong_base_class_and_bad_names_are_plugin_errors():
             register("ok-name", object)
 
     with pytest.raises(PluginError, match="plugin 'wrong'.*subclass of olp_core.stages.Sequencer"):
-        load_plugins(entry_points=False, extra=[("wrong", Wrong())]).registry
+        _ = load_plugins(entry_points=False, extra=[("wrong", Wrong())]).registry
 
     class BadName:
         @hookimpl
@@ -81,7 +81,7 @@ def test_wrong_base_class_and_bad_names_are_plugin_errors():
             register("../evil", _Seq)
 
     with pytest.raises(PluginError, match="not valid"):
-        load_plugins(entry_points=False, extra=[("bad", BadName())]).registry
+        _ = load_plugins(entry_points=False, extra=[("bad", BadName())]).registry
 
 
 def test_a_failing_registration_hook_names_the_plugin():
@@ -91,7 +91,7 @@ def test_a_failing_registration_hook_names_the_plugin():
             raise RuntimeError("boom")
 
     with pytest.raises(PluginError, match="plugin 'broken': olp_register_sequencers failed: RuntimeError: boom"):
-        load_plugins(entry_points=False, extra=[("broken", Broken())]).registry
+        _ = load_plugins(entry_points=False, extra=[("broken", Broken())]).registry
     lenient = load_plugins(entry_points=False, extra=[("broken", Broken())], strict=False)
     assert "as-read" in lenient.registry.names("sequencer")
     assert [i.status for i in lenient.infos if i.name == "broken"] == ["failed"]

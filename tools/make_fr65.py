@@ -694,11 +694,15 @@ Torch vectors are unit directions from the torch toward the seam.
 |---|---|---|
 | `FR65-74-BP` | base (bottom shell) plate | 7200 × 3000 × 16 |
 | `L1`, `L2`, `L3` | longitudinals, bulb flat HP 250×12 (bulb on +y), full length | y = 750, 1500, 2250 (750 spacing) |
-| `FR66-FL`, `FR68-FL`, `FR70-FL`, `FR72-FL` | plate floors every other frame, y 150 … 2850, 800 high | t = 14, 12, 12, 14 |
+| `FR66-FL`, `FR68-FL`, `FR70-FL`, `FR72-FL` | plate floors every other frame, y 150 … 2850, 800 high \
+| t = 14, 12, 12, 14 |
 | `FRnn-CPk` | collar plate lapped on the floor's +x face, closing the slot of `Lk` round its bulb | 130 × 270 × 10 |
-| `FRnn-HR1`, `FRnn-HR2` | doubler rings round the Ø 400 lightening holes (centre z = 430, y = 1125 / 1875), on the floor's −x face | Ø 520 / Ø 400 × 10 |
-| `FR67-BR2`, `FR69-BR2`, `FR71-BR2`, `FR73-BR2` | triangular tripping brackets on the flat (−y) side of L2, mid-span between floors | 250 × 200 × 12, heel scallop R 35, toes sniped 15 |
-| `FR71-WC` | well coaming (suction well) between FR70 and FR72, bay L2–L3 | 800 × 400 outside, R 100 corners, 10 thick, 200 high |
+| `FRnn-HR1`, `FRnn-HR2` | doubler rings round the Ø 400 lightening holes (centre z = 430, y = 1125 / 1875), \
+on the floor's −x face | Ø 520 / Ø 400 × 10 |
+| `FR67-BR2`, `FR69-BR2`, `FR71-BR2`, `FR73-BR2` | triangular tripping brackets on the flat (−y) side of L2, \
+mid-span between floors | 250 × 200 × 12, heel scallop R 35, toes sniped 15 |
+| `FR71-WC` | well coaming (suction well) between FR70 and FR72, bay L2–L3 \
+| 800 × 400 outside, R 100 corners, 10 thick, 200 high |
 
 Each floor has, at every longitudinal, a slot (web face + 38 mm on the bulb side, 260 high,
 top corner R 20) and a **scallop R 35** at the foot of the web's flat side, so that the
@@ -774,7 +778,7 @@ def main(out: Path = typer.Option(DEFAULT_OUT, "--out", help="output folder", fi
     """Write FR65-74sl.wld, FR65-74sl.wrl and README.md of the FR65 data set."""
     paths = write_fr65(out)
     summary = seam_summary(block_joints())
-    for name, path in paths.items():
+    for _name, path in paths.items():
         typer.echo(f"wrote {path} ({path.stat().st_size} bytes)")
     for kind, (n, length) in summary.items():
         typer.echo(f"  {kind:17s} {n:4d} welds {length:10.1f} mm")

@@ -141,6 +141,7 @@ def geometry_class_from_path(pieces: list[PathPiece], position: str,
             notes.append(f"inclined line ({phi:.1f} deg from vertical) classified by position code {code}")
     elif side is not None and side != band:
         notes.append(
-            f"position code {code} disagrees with the geometry ({band} line, {phi:.1f} deg from vertical); geometry wins"
+            f"position code {code} disagrees with the geometry ({band} line, {phi:.1f} deg from vertical); "
+            "geometry wins"
         )
     return (GeometryClass.VERTICAL_LINE if band == "vertical" else GeometryClass.HORIZONTAL_LINE), notes

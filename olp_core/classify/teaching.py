@@ -89,7 +89,8 @@ def path_points(pieces: list[PathPiece], torch0) -> list[PathPoint]:
         d = _carry(d, t, t0)
         if piece.arc is not None:
             n, sweep = piece.arc.normal, piece.arc.sweep_rad
-            pts.append(PathPoint("mid", piece.arc.point_at(0.5), piece.tangent_at(0.5), _rotate(d, n, 0.5 * sweep), None))
+            pts.append(PathPoint("mid", piece.arc.point_at(0.5), piece.tangent_at(0.5), _rotate(d, n, 0.5 * sweep),
+                                 None))
             d = _rotate(d, n, sweep)
         t = piece.tangent_at(1.0)
         if k + 1 < len(pieces):

@@ -135,7 +135,8 @@ def marker_fit(design_o, measured_w) -> MarkerFit:
     if o.shape[0] != w.shape[0]:
         raise UserInputError(f"markers: {o.shape[0]} design positions but {w.shape[0]} measured positions")
     if o.shape[0] < 2:
-        raise UserInputError(f"markers: at least 2 markers are needed to find the rotation (seed 1 uses 3), got {o.shape[0]}")
+        raise UserInputError("markers: at least 2 markers are needed to find the rotation (seed 1 uses 3), "
+                             f"got {o.shape[0]}")
     co, cw = o.mean(axis=0), w.mean(axis=0)
     oc, wc = o - co, w - cw
     if float(np.max(np.linalg.norm(oc, axis=1))) < 1e-6:

@@ -49,7 +49,8 @@ def wpr_deg_from_matrix(m) -> np.ndarray:
     if np.any(hi | lo):
         p = np.where(hi, -np.pi / 2, np.where(lo, np.pi / 2, p))
         w = np.where(hi | lo, 0.0, w)
-        r = np.where(hi, np.arctan2(-m[..., 1, 2], m[..., 1, 1]), np.where(lo, np.arctan2(m[..., 1, 2], m[..., 1, 1]), r))
+        r = np.where(hi, np.arctan2(-m[..., 1, 2], m[..., 1, 1]),
+                     np.where(lo, np.arctan2(m[..., 1, 2], m[..., 1, 1]), r))
     out = np.degrees(np.stack([w, p, r], axis=-1))
     out = np.where(out <= -180.0 + 1e-9, out + 360.0, out)  # report +180, never -180
     return out + 0.0  # normalise -0.0

@@ -111,21 +111,21 @@ def condition_rows_from_csv(path: str | Path) -> list[ConditionRow]:
         f = dict(zip(header, (c.strip() for c in rec)))
 
         def num(col: str, *, positive: bool = True, integer: bool = False, optional: bool = False):
-            raw = f.get(col, "")
+            raw = f.get(col, "")  # noqa: B023 - num() is called within this iteration only
             col_no = header.index(col) + 1 if col in header else None
             if raw == "":
                 if optional:
                     return None
-                raise UserInputError(f"field {col_no} ({col}) is empty", path=path, line=line)
+                raise UserInputError(f"field {col_no} ({col}) is empty", path=path, line=line)  # noqa: B023 - idem
             try:
                 v = int(raw) if integer else float(raw)
             except ValueError:
                 what = "an integer" if integer else "a number"
                 raise UserInputError(f"field {col_no} ({col}): expected {what}, found {raw!r}", path=path,
-                                     line=line) from None
+                                     line=line) from None  # noqa: B023 - called within this iteration
             if (positive and v <= 0) or v < 0 or v != v:
                 raise UserInputError(f"field {col_no} ({col}): {raw} must be {'positive' if positive else '>= 0'}",
-                                     path=path, line=line)
+                                     path=path, line=line)  # noqa: B023 - called within this iteration
             return v
 
         position = f["position"].upper()

@@ -64,7 +64,8 @@ class DsmeProgramWriter(ProgramWriter):
             for prog in programs:
                 name = safe_filename(prog.name)
                 if name in names:
-                    raise UserInputError(f"programs {names[name]!r} and {prog.name!r} would both be written as {name!r}")
+                    raise UserInputError(f"programs {names[name]!r} and {prog.name!r} "
+                                         f"would both be written as {name!r}")
                 names[name] = prog.name
                 standard, job = programs_from_neutral(prog, name, ctx, db, o)
                 files = []
@@ -171,7 +172,8 @@ def programs_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext"
                 if s.kind == "home":
                     op = ("RHOME", (f"V={format_speed(s.speed_pct or 30.0)}(%)", f"HF={o.home_flag}"))
                 elif s.kind == "move_joint":
-                    op = ("GMOVJ" if gantry else "RMOVJ", (s.point, f"V={format_speed(s.speed_pct or 30.0)}(%)", "PL=0"))
+                    op = ("GMOVJ" if gantry else "RMOVJ",
+                          (s.point, f"V={format_speed(s.speed_pct or 30.0)}(%)", "PL=0"))
                 else:
                     raise UserInputError(f"program {prog.name}: step {s.kind!r} outside a seam cannot be written")
                 std_ops.append(op)

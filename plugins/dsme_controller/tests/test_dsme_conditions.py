@@ -9,7 +9,8 @@ import pytest
 from olp_core.errors import UserInputError
 from olp_dsme_controller.conditions import condition_rows_from_csv, create_condition_database
 
-HEADER = "position,leg_mm,thickness_min_mm,thickness_max_mm,passes,current_a,voltage_v,speed_mm_s,wire_feed_m_min,weave_mm\n"
+HEADER = ("position,leg_mm,thickness_min_mm,thickness_max_mm,passes,current_a,voltage_v,speed_mm_s,"
+          "wire_feed_m_min,weave_mm\n")
 
 
 @pytest.fixture

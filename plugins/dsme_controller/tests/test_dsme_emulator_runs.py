@@ -3,7 +3,6 @@ line, concurrency without crosstalk, touch sensing, stop and streaming."""
 
 from __future__ import annotations
 
-import socket
 import time
 
 import numpy as np
@@ -35,7 +34,7 @@ DOWN = "180 0 0"  # torch pointing straight down
 def weld_program(name: str, x0: float) -> dict[str, bytes]:
     """Home, travel, approach, a 150 mm weld at 15 mm/s along +x from x0, retreat."""
     return program(name, [
-        "RHOME V=050.0(%) HF=1", f"GMOVJ T01 V=040.0(%) PL=0", "RMOVL T02 V=100.0 PL=0", "ARCON C01",
+        "RHOME V=050.0(%) HF=1", "GMOVJ T01 V=040.0(%) PL=0", "RMOVL T02 V=100.0 PL=0", "ARCON C01",
         "RMOVL T03 V=015.0 PL=0", "ARCOF", "RMOVL T04 V=100.0 PL=0", "END"],
         {"T01": (DOWN, f"G52 {x0:.1f} 100.0 400.0"), "T02": (DOWN, f"G52 {x0:.1f} 100.0 250.0"),
          "T03": (DOWN, f"G52 {x0 + 150:.1f} 100.0 250.0"), "T04": (DOWN, f"G52 {x0 + 150:.1f} 100.0 400.0")})

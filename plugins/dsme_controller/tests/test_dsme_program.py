@@ -121,7 +121,8 @@ def test_pgm_errors_name_file_line_and_column(text, line, column, fragment):
 def test_rpy_and_rule_errors():
     with pytest.raises(ProgramFileError) as e:
         parse_rpy(":A.rpy\nT02 = 180 0 0 1 1\nT02 = 90 0 0 1 1\n", "A.rpy")
-    assert (e.value.line, e.value.column) == (3, 1) and "duplicate teaching point T02 (first on line 2)" in e.value.message
+    assert (e.value.line, e.value.column) == (3, 1)
+    assert "duplicate teaching point T02 (first on line 2)" in e.value.message
     with pytest.raises(ProgramFileError) as e:
         parse_rpy(":A.rpy\nT02 = 180 x 0 1 1\n", "A.rpy")
     assert (e.value.line, e.value.column) == (2, 11) and "pitch" in e.value.message

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from pydantic import ValidationError
 
 from olp_core.context import StageContext
 from olp_core.domain import SeamSet, WeldingConditions
@@ -117,7 +118,7 @@ def test_missing_condition_is_a_user_error_naming_the_seam(tmp_path, kit):
 def test_options_reject_unknown_keys():
     with pytest.raises(Exception, match="extra"):
         DsmeProgramWriter.Options(split_by="robot", colour="red")
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         DsmeProgramWriter.Options(split_by="seam")
 
 

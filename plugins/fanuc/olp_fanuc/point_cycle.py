@@ -116,7 +116,8 @@ class PointCycleChecker(Checker):
                 "order": [s.id for s in order],
                 "metric": seq.metric, "sequence_cost": seq.cost, "optimal": bool(seq.details.get("optimal", False)),
                 "ours_l1_deg": ours["l1"], "ours_l2_deg": ours["l2"], "ours_max_deg": ours["max"],
-                "file_order_l1_deg": theirs["l1"], "file_order_l2_deg": theirs["l2"], "file_order_max_deg": theirs["max"],
+                "file_order_l1_deg": theirs["l1"], "file_order_l2_deg": theirs["l2"],
+                "file_order_max_deg": theirs["max"],
                 "tool_path_mm": tool_mm, "file_order_tool_path_mm": tool_mm_f,
                 "tool_speed_mm_s": o.tool_speed_mm_s,
                 "cycle_tool_speed_s": tool_mm / o.tool_speed_mm_s,
@@ -148,10 +149,12 @@ def comparison_lines(summary: dict, ref: PaperReference) -> list[str]:
         out.append(f"{robot}: our order {e['metric']} cost {e['sequence_cost']:.3f}{opt}; "
                    f"l1 {e['ours_l1_deg']:.3f} deg, l2 {e['ours_l2_deg']:.3f} deg")
         if ref.optimised_deg is not None:
-            near = "l2" if abs(e["file_order_l2_deg"] - ref.optimised_deg) < abs(e["file_order_l1_deg"] - ref.optimised_deg) else "l1"
+            near = ("l2" if abs(e["file_order_l2_deg"] - ref.optimised_deg)
+                    < abs(e["file_order_l1_deg"] - ref.optimised_deg) else "l1")
             out.append(f"{robot}: {ref.label}: {ref.optimised_deg:.3f} deg after the paper's GA"
                        + (f", {ref.designated_deg:.3f} deg as designated" if ref.designated_deg is not None else "")
-                       + f"; the file's order measures l1 {e['file_order_l1_deg']:.3f}, l2 {e['file_order_l2_deg']:.3f} deg"
+                       + f"; the file's order measures l1 {e['file_order_l1_deg']:.3f}, "
+                         f"l2 {e['file_order_l2_deg']:.3f} deg"
                        + f" (the paper's figure matches {near})")
         out.append(f"{robot}: cycle at {e['tool_speed_mm_s']:g} mm/s tool speed {e['cycle_tool_speed_s']:.3f} s "
                    f"(file order {e['file_order_cycle_tool_speed_s']:.3f} s"
@@ -174,7 +177,8 @@ def report_table(summary: dict, ref: PaperReference | None) -> list[str]:
             (f"cycle at {e['tool_speed_mm_s']:g} mm/s (s)", f"{e['cycle_tool_speed_s']:.3f}",
              f"{e['file_order_cycle_tool_speed_s']:.3f}",
              f"{ref.optimised_s:.3f}" if ref and ref.optimised_s is not None else ""),
-            ("cycle, joint speeds (s)", f"{e['cycle_joint_speed_s']:.3f}", f"{e['file_order_cycle_joint_speed_s']:.3f}", ""),
+            ("cycle, joint speeds (s)", f"{e['cycle_joint_speed_s']:.3f}",
+             f"{e['file_order_cycle_joint_speed_s']:.3f}", ""),
             ("order", " ".join(e["order"]), "", ""),
         ]
     w = [max(len(r[i]) for r in rows if i < 3 or True) for i in range(4)]

@@ -34,7 +34,8 @@ class PointTaskClassifier(GeometryClassifier):
     """Joint-space point tasks (spot welds, drill holes) as SPOT seams with their configuration."""
 
     class Options(Options):
-        robot: str | None = Field(None, description="cell robot of the configurations (default: the block's, else the first)")
+        robot: str | None = Field(None, description="cell robot of the configurations "
+                                  "(default: the block's, else the first)")
         approach_mm: float = Field(50.0, gt=0, description="approach point distance back along the tool axis, mm")
         retreat_mm: float = Field(50.0, gt=0, description="retreat point distance back along the tool axis, mm")
 
@@ -68,7 +69,7 @@ class PointTaskClassifier(GeometryClassifier):
 
                 def tp(role: str, p, joints=None) -> TeachingPoint:
                     return TeachingPoint(role=role, position=tuple(round(float(x), 6) + 0.0 for x in p),
-                                         rpy_deg=rpy, joints_deg=joints)
+                                         rpy_deg=rpy, joints_deg=joints)  # noqa: B023 - called within this iteration
 
                 seams.append(Seam(
                     id=w.id, joint=joint.id, position=w.position, geometry_class=GeometryClass.SPOT,

@@ -363,8 +363,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     def mm_s(v: float | None) -> str:
         return f"{max(1, int(round(v or 100.0)))}mm/sec"
 
-    lines: list[LsLine] = [LsLine(text=f"!{ls_text_from_name(prog.block)} {prog.robot}"[:33]), LsLine(text="UFRAME_NUM=0"),
-                           LsLine(text=f"UTOOL_NUM={o.utool}")]
+    lines: list[LsLine] = [LsLine(text=f"!{ls_text_from_name(prog.block)} {prog.robot}"[:33]),
+                           LsLine(text="UFRAME_NUM=0"), LsLine(text=f"UTOOL_NUM={o.utool}")]
     last_motion: LsLine | None = None
     last_point: int | None = None
     in_weld = weaving = searching = offset = False

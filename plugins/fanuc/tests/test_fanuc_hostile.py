@@ -65,7 +65,8 @@ def test_a_folder_and_a_missing_file_are_reported_and_the_rest_still_checked(min
     res = olp("fanuc", "check", tmp_path, tmp_path / "nope.LS", mini)
     assert res.exit_code == 2 and "Traceback" not in res.output
     err = res.stderr.splitlines()
-    assert err == [f"error: {tmp_path}: is a folder, expected an .LS file", f"error: {tmp_path / 'nope.LS'}: file not found"]
+    assert err == [f"error: {tmp_path}: is a folder, expected an .LS file",
+                   f"error: {tmp_path / 'nope.LS'}: file not found"]
     assert "ok: MINI" in res.stdout
 
 

@@ -217,7 +217,8 @@ def test_non_ascii_byte_is_reported_with_line_and_column(tmp_path):
 def test_controller_checks():
     robot = fanuc_m6ib()
     text = _broken("   6:   ;", "   6:J P[9] 10% FINE ;")
-    text = text.replace("J5=    90.000 deg", "J5=   150.000 deg").replace("   2:  UTOOL_NUM=1 ;", "   2:  UTOOL_NUM=11 ;")
+    text = text.replace("J5=    90.000 deg", "J5=   150.000 deg")
+    text = text.replace("   2:  UTOOL_NUM=1 ;", "   2:  UTOOL_NUM=11 ;")
     problems = check_program(parse_ls(text, "C.LS"), robot)
     errors = {(q.code, q.line, q.column) for q in problems if q.severity == "error"}
     assert ("undefined-position", 32, 8) in errors  # '   6:J P[9]' -> column 8

@@ -85,7 +85,7 @@ def anneal(problem: TaskProblem, seed: int, settings: AnnealSettings | None = No
     chains = 0
     if k - lo < 2:
         return AnnealResult(order, rev, cur, [cur], [cur], 0)
-    for chains in range(1, s.max_chains + 1):
+    for chains in range(1, s.max_chains + 1):  # noqa: B007 - the chain count is returned after the loop
         ii = rng.integers(lo, k, size=s.chain_length)
         jj = rng.integers(lo, k, size=s.chain_length)
         uu = rng.random(s.chain_length)

@@ -30,7 +30,8 @@ def _floats(text: str | None, what: str, n: int) -> list[float] | None:
 
 
 def sequence_command(
-    file: Path = typer.Argument(..., help="CSV: header row, one point (x, y[, z] mm) or joint configuration (deg) per row"),
+    file: Path = typer.Argument(..., help="CSV: header row, one point (x, y[, z] mm) or joint configuration (deg) "
+                                "per row"),
     metric: str = typer.Option("euclidean", "--metric", help=METRIC_HELP),
     closed: bool = typer.Option(False, "--closed/--open", help="closed tour or open path (default --open)"),
     start: Optional[int] = typer.Option(None, "--start", help="row index (0-based) that must come first"),
@@ -38,8 +39,10 @@ def sequence_command(
     seed: int = typer.Option(0, "--seed", min=0, help="random seed (same seed, same order)"),
     as_json: bool = typer.Option(False, "--json", help="print a JSON object instead of the report"),
     region_lambda: float = typer.Option(0.0, "--lambda", help="weight λ of the region term (eq. 6; column 'region')"),
-    vmax: Optional[str] = typer.Option(None, "--vmax", help="metric time: joint speeds, deg/s (one value or per joint)"),
-    amax: Optional[str] = typer.Option(None, "--amax", help="metric time: joint accelerations, deg/s² (one or per joint)"),
+    vmax: Optional[str] = typer.Option(None, "--vmax",
+                                       help="metric time: joint speeds, deg/s (one value or per joint)"),
+    amax: Optional[str] = typer.Option(None, "--amax",
+                                       help="metric time: joint accelerations, deg/s² (one or per joint)"),
     out: Optional[Path] = typer.Option(None, "--out", help="folder for convergence.png (default: none written)"),
 ) -> None:
     """Order the rows of FILE (and print the order, cost and convergence)."""
@@ -49,7 +52,7 @@ def sequence_command(
         _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out)
     except OlpError as err:
         typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(getattr(err, "exit_code", 2))
+        raise typer.Exit(getattr(err, "exit_code", 2)) from None
 
 
 def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out) -> None:
@@ -109,14 +112,16 @@ def _report(file, table, sol, metric, unit, closed, start) -> None:
     t = Table(title=f"olp sequence {file.name}", show_header=False, box=None)
     t.add_row("tasks", str(len(sol.order)))
     t.add_row("metric", f"{metric} [{unit}]")
-    t.add_row("path", ("closed tour" if closed else "open path") + (f", starting at row {start}" if start is not None else ""))
+    t.add_row("path", ("closed tour" if closed else "open path")
+              + (f", starting at row {start}" if start is not None else ""))
     t.add_row("method", sol.method)
     t.add_row("cost", f"{sol.cost:.3f} {unit}")
     t.add_row("optimal", "yes (proven by the exact solver)" if sol.optimal else "not proven")
     t.add_row("time", f"{sol.seconds:.2f} s")
     con.print(t)
     if len(sol.best) > 1:
-        con.print(f"convergence over {len(sol.best) - 1} generations, best {sol.best[0]:.3f} → {sol.best[-1]:.3f} {unit}")
+        con.print(f"convergence over {len(sol.best) - 1} generations, "
+                  f"best {sol.best[0]:.3f} → {sol.best[-1]:.3f} {unit}")
         con.print(f"  best {sparkline(sol.best)}")
         if sol.mean:
             con.print(f"  mean {sparkline(sol.mean)}")

@@ -550,6 +550,14 @@ def ils(C, near, cluster_of, first, last, canflip, has_z, o, fl, active, n_kicks
     n_kicks : int
     seed : int
         Seed of numba's generator for this call.
+    or_max : int
+        Longest chain moved by Or-opt.
+    seg_max : int
+        Longest segment of a segment-swap kick (clusters).
+    rotate_rate : float
+        Open paths: probability that a kick picks new path ends instead.
+    eps : float
+        Smallest improvement taken (metric unit).
 
     Returns
     -------

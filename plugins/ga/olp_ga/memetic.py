@@ -209,7 +209,7 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
     evals = len(pop_o)
     gen = 0
     P = len(pop_o)
-    for gen in range(1, max_generations + 1):
+    for gen in range(1, max_generations + 1):  # noqa: B007 - the generation count is returned after the loop
         for i in range(P):
             o0, f0 = pop_o[i], pop_f[i]
             active: list[int] = []

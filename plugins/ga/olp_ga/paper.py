@@ -317,7 +317,7 @@ def paper_ga(problem: TaskProblem, seed: int, settings: PaperSettings | None = N
     best_fit, same = np.inf, 0
     fixed_first = R == 1 and problem.start is not None and not problem.closed
     gen = 0
-    for gen in range(1, s.generations + 1):
+    for gen in range(1, s.generations + 1):  # noqa: B007 - the generation count is returned after the loop
         order = np.argsort(-fit, kind="stable")  # worst first, best last (eq. 16)
         pop, cuts, fit, travel, rev = pop[order], cuts[order], fit[order], travel[order], rev[order]
         best_hist.append(float(fit[-1]))

@@ -66,7 +66,8 @@ def build_problem(seams: list[Seam], options, ctx, robot: str | None = None) -> 
         try:
             model = ctx.robot_model(mount.model)
         except KeyError:
-            raise UserInputError(f"metric time needs the robot model {mount.model!r}, which is not registered") from None
+            raise UserInputError(f"metric time needs the robot model {mount.model!r}, "
+                                 "which is not registered") from None
         speeds, accels = model.max_speed_deg_s, model.max_accel_deg_s2
         if coords and len(coords[0]) != len(speeds):
             raise UserInputError(f"metric time: joint configurations have {len(coords[0])} values but robot model "

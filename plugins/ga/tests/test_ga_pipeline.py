@@ -124,5 +124,6 @@ def test_spot_tasks_with_joints_l1(tmp_path):
     q = [[0, 0, 0], [10, 0, 0], [5, 0, 0], [20, 0, 0]]
     ss = SeamSet(block="b", classifier="c", seams=[seam(i, (i, 0, 0), (i, 0, 0), joints=q[i]) for i in range(4)])
     ctx = StageContext(cell=Cell(robots=[RobotMount(name="R1", model="m")]), out_dir=tmp_path)
-    seq = SaSequencer(SaSequencer.Options(metric="l1", chain_length=200, max_chains=40, pictures=False)).sequence(ss, ctx)
+    seq = SaSequencer(SaSequencer.Options(metric="l1", chain_length=200, max_chains=40,
+                                          pictures=False)).sequence(ss, ctx)
     assert seq.cost == pytest.approx(20.0) and seq.metric == "l1"
