@@ -164,10 +164,15 @@ class Kinematics:
         self._update(q, convention)
         return self._in_base(self.flange_frame), self._in_base(self.tcp_frame)
 
+    def tcp_pose(self, q, convention: str = "controller") -> np.ndarray:
+        """TCP pose (4×4, mm) in the base frame at joint values ``q`` (n,) (the flange is not computed)."""
+        self._update(q, convention)
+        return self._in_base(self.tcp_frame)
+
     def fk_tcp_many(self, qs, convention: str = "controller") -> np.ndarray:
         """TCP poses (K, 4, 4) in mm for joint values ``qs`` (K, n)."""
         qs = np.atleast_2d(np.asarray(qs, float))
-        return np.stack([self.fk(q, convention)[1] for q in qs]) if len(qs) else np.zeros((0, 4, 4))
+        return np.stack([self.tcp_pose(q, convention) for q in qs]) if len(qs) else np.zeros((0, 4, 4))
 
     def link_poses(self, q, convention: str = "urdf") -> dict[str, np.ndarray]:
         """4×4 poses (mm) of every URDF link (Pinocchio BODY frames) in the base frame."""

@@ -239,8 +239,11 @@ class IkSolver:
         k, off = len(t), kin.arm_offset
         if off:
             ups = np.asarray(upstream_ctrl, float).reshape(k, off)
-            a_inv = np.stack([inverse_pose(self.arm_base_pose(np.concatenate([u, np.zeros(6)]))) for u in ups])
-            t_a = a_inv @ t
+            # the arm base depends on the upstream axes only: once per distinct setting (a gantry
+            # stands still along a weld, so a tracked path has one)
+            uniq, which = np.unique(ups, axis=0, return_inverse=True)
+            a_inv = inverse_pose(np.stack([self.arm_base_pose(np.concatenate([u, np.zeros(6)])) for u in uniq]))
+            t_a = a_inv[np.asarray(which).reshape(-1)] @ t
         else:
             ups = np.zeros((k, 0))
             t_a = t

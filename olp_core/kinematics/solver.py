@@ -103,7 +103,7 @@ class RobotSolver:
 
     def tcp_world(self, q) -> np.ndarray:
         """TCP pose (4×4, mm) in {W} at controller values ``q``."""
-        return self.world_base @ self.kin.fk(q)[1]
+        return self.world_base @ self.kin.tcp_pose(q)
 
     def gantry_values(self, t_world_tcp, previous_heading_deg: float = 0.0, *, station=None,
                       heading_deg: float | None = None) -> np.ndarray | None:

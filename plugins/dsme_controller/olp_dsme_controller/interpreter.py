@@ -253,7 +253,7 @@ class _Interp:
         t = self.k.tcp(q)
         urdf = self.k.kin.to_urdf(q)
         r = rpy_deg_from_matrix(t[:3, :3])
-        return Sample(tuple(float(v) for v in urdf), (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]), *map(float, r)),
+        return Sample(tuple(urdf.tolist()), (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]), *map(float, r)),
                       self.arc, self.line)
 
     def due_ticks(self, n: int) -> Any:
