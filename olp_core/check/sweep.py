@@ -186,8 +186,9 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     contact_stride : inside a run of contacts (where no clearance proves anything) every
         this-many-th sample is tested, and always the first of each program line: a
         reported run's span is exact to that many samples.
-    stats : filled with the numbers of samples, tested samples, samples in contact and
-        self-distance tests.
+    stats : filled with the numbers of samples, tested samples, samples in contact,
+        self-distance tests and arm clearance measurements (the tool's is measured at every
+        tested sample, the arm's only when its last clearance no longer covers the motion).
     """
     g = _groups(world, traj.robot, list(traj.joint_names))
     rg = world._robots[traj.robot]
@@ -206,6 +207,9 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     # below their common ancestor): the relative motion is bounded by those joints alone
     self_groups = _self_pair_groups(world, traj.robot, list(traj.joint_names), pairs, g, pos)
     next_self = 0
+    # the arm is far from the plates most of the time while the torch is near them: its
+    # clearance is measured only once the motion since its last measurement could use it up
+    arm_due, arm_at, arm_d, arm_tested = 0, 0, float("inf"), 0
     line_change = np.concatenate([np.nonzero(np.diff(line_arr))[0] + 1, [k_all]]) if k_all else np.zeros(1, int)
     flips = np.nonzero(contact[1:] != contact[:-1])[0] + 1  # samples where the tip rule changes
     k = 0
@@ -213,7 +217,16 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
         world.place(traj.robot, pos[k], traj.joint_names)
         tested += 1
         at_seam = bool(contact[k])
-        d_arm = _distance(g.managers["arm"], plates) if world._plates else float("inf")
+        if not world._plates:
+            d_arm = float("inf")
+        elif k >= arm_due:  # the arm's last clearance no longer covers this sample: measure it
+            d_arm = arm_d = _distance(g.managers["arm"], plates)
+            arm_at = k
+            arm_tested += 1
+            arm_due = int(np.searchsorted(cum_arm, cum_arm[k] + d_arm - margin, side="left")) \
+                if d_arm > margin else k + 1
+        else:  # a lower bound of the arm's clearance, still above the margin
+            d_arm = arm_d - (cum_arm[k] - cum_arm[arm_at])
         d_tool = _distance(g.managers["tool" if at_seam else "tool_tip"], plates) if world._plates else float("inf")
         keys: dict[tuple, tuple[str, str | None, str | None]] = {}
         touching = min(d_arm, d_tool) <= margin
@@ -257,7 +270,7 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
         k = max(k + 1, nxt)
     if stats is not None:
         stats.update({"samples": int(k_all), "tested": int(tested), "in_contact": int(in_contact),
-                      "self_tested": int(self_tested)})
+                      "self_tested": int(self_tested), "arm_tested": int(arm_tested)})
     return runs.finish()
 
 
