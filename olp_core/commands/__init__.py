@@ -1,6 +1,9 @@
-"""CLI command groups contributed by the core, and the helper plugins use to share groups."""
+"""CLI command groups contributed by the core, and the helpers plugins use: shared groups, one-line errors."""
 
 from __future__ import annotations
+
+import sys
+from typing import NoReturn
 
 import typer
 
@@ -18,3 +21,12 @@ def command_group(app: typer.Typer, name: str, help: str) -> typer.Typer:
     sub = typer.Typer(name=name, help=help, no_args_is_help=True)
     app.add_typer(sub, name=name, help=help)
     return sub
+
+
+def exit_with_error(exc: Exception) -> NoReturn:
+    """End a command on ``exc``: one line ``error: <exc>`` on stderr, exit code
+    ``exc.exit_code`` for an :class:`~olp_core.errors.OlpError` (2 for bad input), else 1."""
+    from olp_core.errors import OlpError
+
+    print(f"error: {exc}", file=sys.stderr)
+    raise typer.Exit(exc.exit_code if isinstance(exc, OlpError) else 1) from None

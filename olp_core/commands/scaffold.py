@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import typer
+
+from olp_core.commands import exit_with_error
 
 
 def add_commands(app: typer.Typer) -> None:
@@ -24,8 +25,7 @@ def new_plugin(
     try:
         files = write_plugin_skeleton(name, dest)
     except OlpError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        raise typer.Exit(exc.exit_code) from None
+        exit_with_error(exc)
     root = files[0].parent
     for f in files:
         print(f.relative_to(root.parent))

@@ -15,7 +15,7 @@ from typing import Any, Optional
 
 import typer
 
-from olp_core.commands import command_group
+from olp_core.commands import command_group, exit_with_error
 
 DEFAULT_PORT = 7531
 
@@ -27,14 +27,6 @@ def add_commands(app: typer.Typer) -> None:
     send = command_group(controller, "send", "Send written programs to a controller, run them, print the result.")
     serve.command("dsme")(serve_dsme)
     send.command("dsme")(send_dsme)
-
-
-def _fail(exc: Exception) -> None:
-    from olp_core.errors import OlpError
-
-    code = exc.exit_code if isinstance(exc, OlpError) else 1
-    print(f"error: {exc}", file=sys.stderr)
-    raise typer.Exit(code)
 
 
 def serve_dsme(
@@ -61,7 +53,7 @@ def serve_dsme(
         limits = ServerLimits(max_connections=max_connections, idle_timeout_s=idle_timeout)
         server = EmulatorServer(mounts, gantry=gantry, world=world, limits=limits, speed=speed)
     except (OlpError, ValueError) as exc:
-        _fail(exc if isinstance(exc, OlpError) else UserInputError(str(exc)))
+        exit_with_error(exc if isinstance(exc, OlpError) else UserInputError(str(exc)))
         return
 
     async def main() -> None:
@@ -78,7 +70,7 @@ def serve_dsme(
     except KeyboardInterrupt:
         print("stopped", file=sys.stderr)
     except OSError as exc:
-        _fail(UserInputError(f"cannot listen on {host}:{port}: {exc.strerror or exc}"))
+        exit_with_error(UserInputError(f"cannot listen on {host}:{port}: {exc.strerror or exc}"))
 
 
 def _cell_from_options(robots: str, job: Path | None) -> tuple[list[Any], Any, Any]:
@@ -118,18 +110,25 @@ def _world_from_options(block: Path | None, placement: Any, deviation: str | Non
         if dev is not None:
             raise UserInputError("--deviation needs --block (or a client's block transfer)")
         return None
+    from olp_dsme_controller.touch import block_json, block_world_from_json
+
+    return block_world_from_json(block_json(_block_artifact(block), placement, dev))
+
+
+def _block_artifact(path: Path) -> Any:
+    """The :class:`~olp_core.domain.Block` saved in ``path`` (a run's ``artifacts/read.json``);
+    a file that cannot be read or is no block artifact is a :class:`UserInputError`."""
     from pydantic import ValidationError
 
     from olp_core.domain import Block
-    from olp_dsme_controller.touch import block_json, block_world_from_json
+    from olp_core.errors import UserInputError
 
     try:
-        b = Block.model_validate_json(block.read_bytes())
+        return Block.model_validate_json(path.read_bytes())
     except OSError as exc:
-        raise UserInputError(f"cannot read: {exc.strerror}", path=block) from None
+        raise UserInputError(f"cannot read: {exc.strerror}", path=path) from None
     except ValidationError as exc:
-        raise UserInputError(f"not a block artifact: {exc.errors()[0]['msg']}", path=block) from None
-    return block_world_from_json(block_json(b, placement, dev))
+        raise UserInputError(f"not a block artifact: {exc.errors()[0]['msg']}", path=path) from None
 
 
 def send_dsme(
@@ -154,7 +153,7 @@ def send_dsme(
         result = send_programs(program_dir, host=host, port=port or DEFAULT_PORT, robot=robot, embedded=embedded,
                                speed=speed, timeout_s=timeout, block=block)
     except OlpError as exc:
-        _fail(exc)
+        exit_with_error(exc)
         return
     if as_json:
         print(json.dumps(result, indent=2))
@@ -218,23 +217,16 @@ def block_transfer_for_folder(folder: Path, block: Path | None) -> tuple[str, by
     """The block transfer (name, JSON) for the programs of ``folder``: the block artifact
     ``block``, or the run's ``artifacts/read.json`` beside ``folder``; placed as the
     ``.job`` files' ``PLACEMENT`` says. ``None`` when there is no block to send."""
-    from olp_core.domain import Block, Placement
-    from olp_core.errors import UserInputError
+    from olp_core.domain import Placement
     from olp_dsme_controller.program import read_job_program
     from olp_dsme_controller.touch import block_json
-    from pydantic import ValidationError
 
     if block is None:
         guess = folder.resolve().parent / "artifacts" / "read.json"
         if not guess.is_file():
             return None
         block = guess
-    try:
-        b = Block.model_validate_json(block.read_bytes())
-    except OSError as exc:
-        raise UserInputError(f"cannot read: {exc.strerror}", path=block) from None
-    except ValidationError as exc:
-        raise UserInputError(f"not a block artifact: {exc.errors()[0]['msg']}", path=block) from None
+    b = _block_artifact(block)
     placement = Placement()
     for job in sorted(folder.glob("*.job")):
         x, y, z, rz = read_job_program(job).placement

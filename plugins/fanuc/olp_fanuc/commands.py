@@ -13,7 +13,7 @@ from typing import List, Optional
 
 import typer
 
-from olp_core.commands import command_group
+from olp_core.commands import command_group, exit_with_error
 
 
 def add_commands(app: typer.Typer) -> None:
@@ -23,14 +23,6 @@ def add_commands(app: typer.Typer) -> None:
     controller = command_group(app, "controller", "Robot controllers: emulators and program transfer.")
     send = command_group(controller, "send", "Send written programs to a controller, run them, print the result.")
     send.command("fanuc")(send_fanuc)
-
-
-def _fail(exc: Exception) -> None:
-    from olp_core.errors import OlpError
-
-    code = exc.exit_code if isinstance(exc, OlpError) else 1
-    print(f"error: {exc}", file=sys.stderr)
-    raise typer.Exit(code)
 
 
 def check_ls(
@@ -73,7 +65,7 @@ def check_ls(
                 print(f"{f}: ok: {parsed.program.name}, {len(parsed.program.lines)} lines, "
                       f"{len(parsed.program.positions)} positions")
     except OlpError as exc:
-        _fail(exc)
+        exit_with_error(exc)
     if errors:
         raise typer.Exit(2)
 
@@ -118,6 +110,6 @@ def send_fanuc(
         finally:
             up.close()
     except OlpError as exc:
-        _fail(exc)
+        exit_with_error(exc)
     if refused:
         raise typer.Exit(1)

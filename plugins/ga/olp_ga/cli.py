@@ -46,13 +46,13 @@ def sequence_command(
     out: Optional[Path] = typer.Option(None, "--out", help="folder for convergence.png (default: none written)"),
 ) -> None:
     """Order the rows of FILE (and print the order, cost and convergence)."""
+    from olp_core.commands import exit_with_error
     from olp_core.errors import OlpError
 
     try:
         _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out)
     except OlpError as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(getattr(err, "exit_code", 2)) from None
+        exit_with_error(err)
 
 
 def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out) -> None:
