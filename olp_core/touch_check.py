@@ -99,25 +99,29 @@ def touch_pair_problem(rays, seam_point, start, web, plate, *, backoff_mm: float
         -y"``), or ``None``.
     """
     deltas = _offsets(tolerance_mm)
-    p0 = np.asarray(seam_point, float)
     w = np.asarray(web, float)
-    pl = np.asarray(plate, float)
-    o1 = np.asarray(start, float)[None, :] - deltas
-    what = []
-    for name, direction, origins in (("web", w, o1), ("plate", pl, None)):
-        if origins is None:  # the plate search starts backed off from each web contact
-            origins = what[0][2] - backoff_mm * w
-        dist, tri = rays.first_hits(origins, direction, distance_mm)
-        if tri[0] < 0:
-            return f"the {name} search meets no plate within {distance_mm:g} mm"
-        contacts = origins + np.where(np.isfinite(dist), dist, 0.0)[:, None] * direction
-        if abs(float((p0 - contacts[0]) @ rays.normals[tri[0]])) > SEAM_MM:
-            return f"the {name} search meets another plate {dist[0]:.1f} mm from its start"
-        for k in range(1, len(deltas)):
-            if tri[k] < 0 or not _same_plane(rays, tri[[0, k]], contacts[[0, k]]):
-                axis = "xyz"[(k - 1) // 2]
-                sign = "+" if k % 2 else "-"
-                return (f"the {name} search meets {'no' if tri[k] < 0 else 'another'} plate with the block "
-                        f"{tolerance_mm:g} mm off in {sign}{axis}")
-        what.append((name, tri, contacts))
-    return None
+    kw = dict(seam_point=np.asarray(seam_point, float), distance_mm=distance_mm, tolerance_mm=tolerance_mm)
+    why, web_contacts = _search_problem(rays, "web", np.asarray(start, float)[None, :] - deltas, w, **kw)
+    if why is not None:
+        return why
+    # the plate search starts backed off from each web contact
+    return _search_problem(rays, "plate", web_contacts - backoff_mm * w, np.asarray(plate, float), **kw)[0]
+
+
+def _search_problem(rays, name: str, origins: np.ndarray, direction: np.ndarray, *, seam_point: np.ndarray,
+                    distance_mm: float, tolerance_mm: float) -> tuple[str | None, np.ndarray]:
+    """One search cast from ``origins`` (7, 3) (one per offset of :func:`_offsets`): why it
+    does not meet the seam's plate every time (or ``None``), and its contacts (7, 3), mm."""
+    dist, tri = rays.first_hits(origins, direction, distance_mm)
+    contacts = origins + np.where(np.isfinite(dist), dist, 0.0)[:, None] * direction
+    if tri[0] < 0:
+        return f"the {name} search meets no plate within {distance_mm:g} mm", contacts
+    if abs(float((seam_point - contacts[0]) @ rays.normals[tri[0]])) > SEAM_MM:
+        return f"the {name} search meets another plate {dist[0]:.1f} mm from its start", contacts
+    for k in range(1, len(origins)):
+        if tri[k] < 0 or not _same_plane(rays, tri[[0, k]], contacts[[0, k]]):
+            axis = "xyz"[(k - 1) // 2]
+            sign = "+" if k % 2 else "-"
+            return (f"the {name} search meets {'no' if tri[k] < 0 else 'another'} plate with the block "
+                    f"{tolerance_mm:g} mm off in {sign}{axis}"), contacts
+    return None, contacts

@@ -111,11 +111,6 @@ def clusters_from_node_tour(cl: Clusters, tour) -> tuple[np.ndarray, np.ndarray]
     return np.asarray(order, np.int64), flip
 
 
-def cluster_tour_cost(C: np.ndarray, IN: np.ndarray, OUT: np.ndarray) -> float:
-    """Cost of the cyclic cluster sequence with entry nodes ``IN`` and exit nodes ``OUT`` (K,)."""
-    return float(C[OUT, np.roll(IN, -1)].sum())
-
-
 def nearest_endpoints(cl: Clusters, k: int) -> np.ndarray:
     """``near[u]`` = the ``k`` nearest endpoint nodes of *other* clusters (``-1`` pads), shape (N, k).
 

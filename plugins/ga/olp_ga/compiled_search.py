@@ -386,7 +386,6 @@ def _local_search(C, near, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, 
                   bu):
     """Apply improving moves until no active cluster has one and (open path) no end move improves."""
     K = o.size
-    moves = 0
     while True:
         while qn[0] > 0:
             c = queue[qh[0]]
@@ -396,15 +395,13 @@ def _local_search(C, near, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, 
             d, kind, a, b, j, rev = _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps)
             if kind == 0:
                 continue
-            moves += 1
             _apply(o, fl, pos, IN, OUT, kind, a, b, j, rev, queue, inq, qh, qn, bo, bi, bu)
             _push(c, queue, inq, qh, qn)
         if not has_z:
-            return moves
+            return
         d, kind, a, b, j, rev = _end_move(C, o, IN, OUT, or_max, eps)
         if kind == 0:
-            return moves
-        moves += 1
+            return
         _apply(o, fl, pos, IN, OUT, kind, a, b, j, rev, queue, inq, qh, qn, bo, bi, bu)
 
 
