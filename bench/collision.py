@@ -32,10 +32,12 @@ def fr65_context(tmp: Path):
     read = stages["read"]
     reader_cls = plugins.registry.get("cad_reader", read.use).impl
     reader = reader_cls(reader_cls.Options(**(read.options or {})))
-    ctx.state.read = reader.read(ctx.resolve(read.input), ctx)
+    block = reader.read(ctx.resolve(read.input), ctx)
     cls_ = plugins.registry.get("geometry_classifier", stages["classify"].use).impl
-    ctx.state.classify = cls_(cls_.Options()).classify(ctx.state.read, ctx)
-    return ctx
+    from olp_core.stages import ClassifyInputs
+
+    seams = cls_(cls_.Options()).run(ClassifyInputs(block), ctx)
+    return ctx, block, seams
 
 
 def main() -> None:
@@ -49,11 +51,11 @@ def main() -> None:
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        ctx = fr65_context(Path(tmp))
+        ctx, block, seam_set = fr65_context(Path(tmp))
         t1 = time.perf_counter()
-        world = CollisionWorld.from_context(ctx)
+        world = CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model)
         t2 = time.perf_counter()
-        seams = ctx.state.seams.seams
+        seams = seam_set.seams
         mounts = {m.name: m for m in ctx.cell.robots}
         solvers = {n: RobotSolver(ctx.robot_model(m.model), m, ctx.cell) for n, m in mounts.items()}
         configs: list[tuple[str, np.ndarray, bool]] = []

@@ -47,8 +47,9 @@ def fr65_points():
     ctx = StageContext(cell=job.cell, out_dir=Path("/tmp"), job_dir=ROOT / "jobs", plugins=plugins)
     block = reader(reader.Options(**read.options)).read(ctx.resolve(read.input), ctx)
     clf = plugins.registry.get("geometry_classifier", "simple-geometry").impl
-    ctx.state.read = block
-    seams = clf().classify(block, ctx)
+    from olp_core.stages import ClassifyInputs
+
+    seams = clf().run(ClassifyInputs(block), ctx)
     per = {}
     for robot, ss in seams_by_robot(seams.seams, job.cell).items():
         tps = [tp for s in ss for tp in (s.approach, *s.points, s.retreat)]

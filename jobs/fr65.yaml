@@ -1,7 +1,8 @@
 # FR65-74: a hull subassembly between frames 65 and 74 (seed 1's FR65-74sl), welded by
 # three hanging robots on one four-axis gantry, each in its own zone (seed 1 §5): CAD import,
-# seam classification, GA ordering, reachability and collision check of the planned motion,
-# DSME programs, execution on the emulated controller over TCP/IP, and the USD scene.
+# seam classification, GA ordering, planning (via points, touch sensing, gantry stations,
+# IK branches), the check of the plan, DSME programs, execution on the emulated controller
+# over TCP/IP, and the USD scene.
 # Lengths in mm, angles in degrees. Paths are relative to this file.
 name: fr65
 description: Hull subassembly FR65-74, three robots on a gantry, GA-ordered, DSME programs
@@ -18,9 +19,6 @@ cell:
     - {name: R1, model: dsme_gantry_robot, gantry: true, zone: {x_min_mm: 0.0, x_max_mm: 3400.0}}
     - {name: R2, model: dsme_gantry_robot, gantry: true, zone: {x_min_mm: 3400.0, x_max_mm: 5800.0}}
     - {name: R3, model: dsme_gantry_robot, gantry: true, zone: {x_min_mm: 5800.0, x_max_mm: 9500.0}}
-plan:
-  clearance_mm: 450.0        # via points: lift this far above both seams (and over the floors between)
-  touch_inset_mm: 20.0       # touch-sense 20 mm inside the seam, not at a plate's end
 stages:
   - stage: read
     use: tribon
@@ -31,6 +29,11 @@ stages:
     use: simple-geometry
   - stage: sequence
     use: ga
+  - stage: plan
+    use: standard
+    options:
+      clearance_mm: 450.0        # via points: lift this far above both seams (and over the floors between)
+      touch_inset_mm: 20.0       # touch-sense 20 mm inside the seam, not at a plate's end
   - stage: check
     use: kinematic
   - stage: write

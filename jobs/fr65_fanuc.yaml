@@ -33,6 +33,8 @@ stages:
     use: simple-geometry
   - stage: sequence
     use: ga
+  - stage: plan
+    use: standard
   - stage: write
     use: fanuc
     options: {process: arc, weld_speed: schedule, touch: true}

@@ -23,6 +23,8 @@ stages:
     use: ga
     # open path, free ends, eq. 5 (sum of |joint differences|); the exact solver certifies it
     options: {metric: l1, path: open, mode: default}
+  - stage: plan
+    use: standard
   - stage: check
     use: point-cycle
     options:

@@ -31,6 +31,13 @@ def olp_register_scene_exporters(register):
 
 
 @hookimpl
+def olp_register_planners(register):
+    from olp_core.plan.standard import StandardPlanner
+
+    register("standard", StandardPlanner)
+
+
+@hookimpl
 def olp_register_checkers(register):
     from olp_core.check.kinematic import KinematicChecker
 

@@ -105,12 +105,10 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
 
             from olp_core.report import render_run_report
 
-            console = Console()
-            err = Console(stderr=True)
-            with err.status("starting") as status:
-                def progress(label: str, i: int, n: int) -> None:
-                    status.update(f"[{i + 1}/{n}] {label}")
+            from olp_core.progress import run_progress
 
+            console = Console()
+            with run_progress(Console(stderr=True)) as progress:
                 result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed, progress=progress)
             render_run_report(result, console)
 

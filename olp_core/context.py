@@ -1,48 +1,47 @@
-"""What a stage sees while it runs: the job, the cell, the artifacts so far, the output
-folder (a temporary one, moved into place when the run succeeds), the seed."""
+"""What a stage sees while it runs besides its inputs: the cell, the output folder (a
+temporary one, moved into place when the run succeeds), the seed, robot models, warnings
+and progress."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
-
-from pydantic import BaseModel, ConfigDict
+from typing import TYPE_CHECKING, Any, Protocol
 
 from olp_core.naming import safe_join
 
 if TYPE_CHECKING:
-    from olp_core.domain import Block, Cell, ProgramSet, SeamSet
+    from olp_core.domain import Cell
     from olp_core.plugins import Plugins
     from olp_core.robots import RobotModel
 
 
-class PipelineState(BaseModel):
-    """The artifacts of the stages run so far, one field per stage (named as the stage);
-    ``block``, ``seams`` and ``programs`` are readable aliases of ``read``, ``classify``
-    and ``write``."""
+class RunProgress(Protocol):
+    """Where a run reports its progress (the CLI draws it on a terminal; tests may record
+    it). Both methods must return quickly and never raise."""
 
-    model_config = ConfigDict(arbitrary_types_allowed=True)
+    def stage(self, label: str, index: int, count: int) -> None:
+        """Stage ``index`` (0-based) of ``count`` starts; ``label`` is ``"stage: use"``."""
 
-    read: Any = None  # Block
-    classify: Any = None  # SeamSet
-    sequence: Any = None  # Sequence
-    check: Any = None  # CheckReport
-    write: Any = None  # ProgramSet
-    link: Any = None  # LinkReport
-    scene: Any = None  # SceneReport
+    def task(self, description: str, done: int | None, total: int | None) -> None:
+        """Progress inside the running stage: ``done`` of ``total`` items of
+        ``description`` (``"R1: seams"``); a message only when both are None."""
 
-    @property
-    def block(self) -> "Block | None":
-        return self.read
 
-    @property
-    def seams(self) -> "SeamSet | None":
-        return self.classify
+class NoProgress:
+    """A :class:`RunProgress` that shows nothing (also a no-op context manager)."""
 
-    @property
-    def programs(self) -> "ProgramSet | None":
-        return self.write
+    def __enter__(self) -> "NoProgress":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        pass
+
+    def stage(self, label: str, index: int, count: int) -> None:
+        pass
+
+    def task(self, description: str, done: int | None, total: int | None) -> None:
+        pass
 
 
 @dataclass
@@ -50,12 +49,14 @@ class StageContext:
     """Passed to every stage method.
 
     - ``cell``: the job's cell (robots, gantry, block placement), mm/deg.
-    - ``state``: artifacts of earlier stages (``ctx.state.block``, ``.seams``,
-      ``.sequence``, ``.check``, ``.programs``, ``.link``).
     - ``out_dir``: the run's (temporary) output folder; write only through
       :meth:`output_path`.
     - ``job_dir``: the job file's folder (resolve job paths with :meth:`resolve`).
     - ``seed``: the run's random seed; same seed, same result.
+    - ``progress(description, done, total)``: report progress inside the stage (e.g.
+      ``ctx.progress("R1: seams", 3, 41)``; a message alone with ``ctx.progress(text)``).
+
+    A stage receives the artifacts of earlier stages as its ``inputs``, never here.
     """
 
     cell: "Cell"
@@ -63,14 +64,14 @@ class StageContext:
     job_dir: Path = field(default_factory=Path.cwd)
     seed: int = 0
     job_name: str = "job"
-    state: PipelineState = field(default_factory=PipelineState)
     plugins: "Plugins | None" = None
-    plan_options: Any = None
-    """The job's validated ``plan`` options (:class:`olp_core.planning.PlanOptions`): the
-    write stage and any stage that simulates the planned programs use the same ones."""
     warnings: list[str] = field(default_factory=list)
-    progress: Callable[[str], None] = lambda message: None
+    reporter: RunProgress = field(default_factory=NoProgress)
     _robot_cache: dict[str, Any] = field(default_factory=dict)
+
+    def progress(self, description: str, done: int | None = None, total: int | None = None) -> None:
+        """Report progress inside the running stage (see the class docstring)."""
+        self.reporter.task(description, done, total)
 
     def output_path(self, *parts: str, mkdir: bool = True) -> Path:
         """A path inside the output folder; ``..`` or absolute parts are rejected.

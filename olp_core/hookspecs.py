@@ -14,7 +14,11 @@ callback; call it once per implementation::
 - ``implementation``: a class derived from the stage's base class in
   :mod:`olp_core.stages` with a nested pydantic ``Options`` model. olp validates the
   job's ``options`` against ``Options`` before any stage runs, then constructs
-  ``implementation(options)`` and calls its stage method.
+  ``implementation(options)`` and calls ``run(inputs, ctx)``: ``inputs`` is the stage's
+  frozen ``…Inputs`` dataclass holding exactly the artifacts the stage receives (the
+  stage table, :data:`olp_core.pipeline.STAGES`, lists them), ``ctx`` a
+  :class:`~olp_core.context.StageContext`. It returns the stage's artifact. It may
+  override ``report_sections(artifact)`` to add its own rows to the report.
 
 A (kind, name) registered twice is an error naming both plugins.
 
@@ -40,6 +44,7 @@ __all__ = [
     "olp_register_cad_readers",
     "olp_register_geometry_classifiers",
     "olp_register_sequencers",
+    "olp_register_planners",
     "olp_register_checkers",
     "olp_register_program_writers",
     "olp_register_controller_links",
@@ -65,8 +70,8 @@ def olp_register_cad_readers(register: Register) -> None:
     """Register CAD readers (stage ``read``).
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.CadReader`. ``cls(options).read(path, ctx)`` receives
-        the CAD file's path and a :class:`~olp_core.context.StageContext` and returns an
+        :class:`olp_core.stages.CadReader`. ``cls(options).run(inputs, ctx)`` receives
+        :class:`~olp_core.stages.ReadInputs` (``path``: the CAD file) and returns an
         :class:`olp_core.domain.Block` in the object frame {O}, mm. ``cls.sniff(head)``
         receives the file's first 4 KiB as bytes and returns True when it recognises
         the format (used by ``olp inspect`` without ``--reader``). Bad input raises
@@ -79,8 +84,8 @@ def olp_register_geometry_classifiers(register: Register) -> None:
     """Register geometry classifiers (stage ``classify``).
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.GeometryClassifier`. ``cls(options).classify(block, ctx)``
-        receives the :class:`~olp_core.domain.Block` and returns a
+        :class:`olp_core.stages.GeometryClassifier`. ``cls(options).run(inputs, ctx)``
+        receives :class:`~olp_core.stages.ClassifyInputs` (``block``) and returns a
         :class:`~olp_core.domain.SeamSet`: one :class:`~olp_core.domain.Seam` per weld
         with its simple-geometry class, torch case and teaching points in {W} (mm, deg).
     """
@@ -91,11 +96,25 @@ def olp_register_sequencers(register: Register) -> None:
     """Register sequencers (stage ``sequence``).
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.Sequencer`. ``cls(options).sequence(seams, ctx)``
-        receives the :class:`~olp_core.domain.SeamSet` (and the cell in ``ctx.cell``,
-        the seed in ``ctx.seed``) and returns a :class:`~olp_core.domain.Sequence`:
-        every seam exactly once, assigned to one robot, with its direction. The same
-        inputs and seed must give the same sequence.
+        :class:`olp_core.stages.Sequencer`. ``cls(options).run(inputs, ctx)`` receives
+        :class:`~olp_core.stages.SequenceInputs` (``seams``; the cell is ``ctx.cell``,
+        the seed ``ctx.seed``) and returns a :class:`~olp_core.domain.Sequence`: every
+        seam exactly once, assigned to one robot, with its direction. The same inputs
+        and seed must give the same sequence.
+    """
+
+
+@hookspec
+def olp_register_planners(register: Register) -> None:
+    """Register planners (stage ``plan``).
+
+    :param register: call ``register(name, cls)`` with ``cls`` a subclass of
+        :class:`olp_core.stages.Planner`. ``cls(options).run(inputs, ctx)`` receives
+        :class:`~olp_core.stages.PlanInputs` (``block``, ``seams``, ``sequence``) and
+        returns a :class:`~olp_core.domain.Plan`: per robot the
+        :class:`~olp_core.domain.NeutralProgram` (every step) and, per seam visit, the
+        gantry mode and station and the approach configuration (IK branch); the seams
+        it leaves out, with their reasons. Same inputs → the same plan.
     """
 
 
@@ -104,8 +123,10 @@ def olp_register_checkers(register: Register) -> None:
     """Register checkers (stage ``check``): reachability, collision, motion timing.
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.Checker`. ``cls(options).check(ctx)`` reads the
-        block, seams and sequence from ``ctx.state`` and returns a
+        :class:`olp_core.stages.Checker`. ``cls(options).run(inputs, ctx)`` receives
+        :class:`~olp_core.stages.CheckInputs` (``block``, ``seams``, ``sequence``,
+        ``plan``), verifies
+        the plan as planned (it does not plan again) and returns a
         :class:`~olp_core.stages.CheckReport`. Problems found (unreachable points,
         collisions) are reported in it, not raised.
     """
@@ -116,10 +137,11 @@ def olp_register_program_writers(register: Register) -> None:
     """Register program writers (stage ``write``).
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.ProgramWriter`. ``cls(options).write(programs, ctx)``
-        receives the list of :class:`~olp_core.domain.NeutralProgram` (one per robot
-        with seams), writes files only through ``ctx.output_path(...)`` and returns a
-        :class:`~olp_core.domain.ProgramSet`. Same input → byte-identical files.
+        :class:`olp_core.stages.ProgramWriter`. ``cls(options).run(inputs, ctx)``
+        receives :class:`~olp_core.stages.WriteInputs` (``plan``: its programs are
+        written; ``seams``: their welding data), writes files only through
+        ``ctx.output_path(...)`` and returns a :class:`~olp_core.domain.ProgramSet`.
+        Same input → byte-identical files.
     """
 
 
@@ -128,9 +150,10 @@ def olp_register_controller_links(register: Register) -> None:
     """Register controller links (stage ``link``).
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.ControllerLink`. ``cls(options).send(programs, ctx)``
-        receives the :class:`~olp_core.domain.ProgramSet` of the write stage, transfers
-        the files to the controller(s), runs them when the link can, and returns a
+        :class:`olp_core.stages.ControllerLink`. ``cls(options).run(inputs, ctx)``
+        receives :class:`~olp_core.stages.LinkInputs` (``programs``: the write stage's
+        :class:`~olp_core.domain.ProgramSet`; ``block``), transfers the files to the
+        controller(s), runs them when the link can, and returns a
         :class:`~olp_core.stages.LinkReport`. A controller that never answers raises
         :class:`olp_core.errors.ControllerError`.
     """
@@ -141,8 +164,10 @@ def olp_register_scene_exporters(register: Register) -> None:
     """Register scene exporters (stage ``scene``).
 
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
-        :class:`olp_core.stages.SceneExporter`. ``cls(options).export(ctx)`` reads what
-        it needs from ``ctx.state``, writes files through ``ctx.output_path(...)`` and
+        :class:`olp_core.stages.SceneExporter`. ``cls(options).run(inputs, ctx)``
+        receives :class:`~olp_core.stages.SceneInputs` (``block``, ``seams``; the
+        ``sequence``, ``plan``, ``check`` and ``link`` artifacts when the job has those
+        stages, else ``None``), writes files through ``ctx.output_path(...)`` and
         returns a :class:`~olp_core.stages.SceneReport` listing them.
     """
 
@@ -174,31 +199,37 @@ def olp_register_commands(app: "typer.Typer") -> None:
 
 
 @hookspec
-def olp_before_stage(stage: "StageSpec", ctx: "StageContext") -> None:
+def olp_before_stage(stage: "StageSpec", ctx: "StageContext", state: "BaseModel") -> None:
     """Called right before a stage runs, after its options were validated.
 
     :param stage: the job's stage entry (``stage``, ``use``, ``options``).
-    :param ctx: the run's context; ``ctx.state`` holds the artifacts so far.
+    :param ctx: the run's context.
+    :param state: the run's :class:`~olp_core.pipeline.PipelineState`: the artifacts so
+        far (read them; do not change them).
     """
 
 
 @hookspec
-def olp_after_stage(stage: "StageSpec", ctx: "StageContext", artifact: "BaseModel", seconds: float) -> None:
+def olp_after_stage(stage: "StageSpec", ctx: "StageContext", state: "BaseModel", artifact: "BaseModel",
+                    seconds: float) -> None:
     """Called after a stage succeeded, before its artifact is saved.
 
     :param stage: the job's stage entry.
     :param ctx: the run's context.
-    :param artifact: the stage's result (already stored in ``ctx.state``).
+    :param state: the run's :class:`~olp_core.pipeline.PipelineState` (the artifact is
+        already in it).
+    :param artifact: the stage's result.
     :param seconds: wall time the stage took.
     """
 
 
 @hookspec
-def olp_on_stage_error(stage: "StageSpec", ctx: "StageContext", error: BaseException) -> None:
+def olp_on_stage_error(stage: "StageSpec", ctx: "StageContext", state: "BaseModel", error: BaseException) -> None:
     """Called when a stage raised; the signature of ``olp_before_stage`` plus the error.
 
     :param stage: the job's stage entry.
     :param ctx: the run's context.
+    :param state: the run's :class:`~olp_core.pipeline.PipelineState`.
     :param error: the exception the stage raised (it is re-raised as a
         :class:`olp_core.errors.StageError` after this hook).
     """

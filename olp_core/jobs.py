@@ -15,17 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from olp_core.domain.cell import Cell
 from olp_core.errors import JobFileError
-
-STAGE_ORDER = ("read", "classify", "sequence", "check", "write", "link", "scene")
-NEEDS = {
-    "classify": ("read",),
-    "sequence": ("classify",),
-    "check": ("sequence",),
-    "write": ("sequence",),
-    "link": ("write",),
-    "scene": ("classify",),
-}
-
+from olp_core.pipeline import stage_names
 
 class StageSpec(BaseModel):
     """One stage of a job: which stage, which registered implementation, its options.
@@ -44,8 +34,9 @@ class StageSpec(BaseModel):
     @field_validator("stage")
     @classmethod
     def _known_stage(cls, v: str) -> str:
-        if v not in STAGE_ORDER:
-            raise ValueError(f"unknown stage {v!r}; stages are {', '.join(STAGE_ORDER)}")
+        names = stage_names()
+        if v not in names:
+            raise ValueError(f"unknown stage {v!r}; stages are {', '.join(names)}")
         return v
 
     def __str__(self) -> str:
@@ -62,29 +53,40 @@ class Job(BaseModel):
     seed: int = Field(0, ge=0, strict=True, description="random seed: a whole number >= 0")
     cell: Cell
     stages: list[StageSpec] = Field(min_length=1)
-    plan: dict[str, Any] = Field(default_factory=dict)
-    """Options of the program planner (:class:`olp_core.planning.PlanOptions`): clearance,
-    travel speed, touch sensing; validated before anything runs."""
+    plan: Any = None
+    """No longer a job key: the planner's options go in the ``plan`` stage (refused with
+    a message saying so)."""
     output: str | None = None
     """Output folder, relative to the job file; default ``out/<name>`` in the working folder."""
+
+    @field_validator("plan")
+    @classmethod
+    def _plan_moved(cls, v: Any) -> Any:
+        raise ValueError("the planner's options moved into the pipeline: remove the job's 'plan:' key and add a "
+                         "stage after 'sequence': '- {stage: plan, use: standard, options: {...}}' with the same "
+                         "options")
 
     @field_validator("stages")
     @classmethod
     def _order(cls, stages: list[StageSpec]) -> list[StageSpec]:
+        from olp_core.pipeline import requirements, stage_def
+
+        order = stage_names()
         names = [s.stage for s in stages]
         seen: set[str] = set()
         for i, n in enumerate(names):
             if n in seen:
                 raise ValueError(f"stage {n!r} appears twice")
             seen.add(n)
-            for need in NEEDS.get(n, ()):
-                if need not in names[:i]:
+            for need, required in requirements(n):
+                if required and need not in names[:i]:
                     raise ValueError(f"stage {n!r} needs a {need!r} stage before it")
-        order = [STAGE_ORDER.index(n) for n in names]
-        if order != sorted(order):
-            raise ValueError(f"stages must run in the order {' → '.join(STAGE_ORDER)}")
-        if names and names[0] == "read" and not stages[0].input:
-            raise ValueError("the 'read' stage needs an 'input' file")
+        positions = [order.index(n) for n in names]
+        if positions != sorted(positions):
+            raise ValueError(f"stages must run in the order {' → '.join(order)}")
+        for s in stages:
+            if stage_def(s.stage).takes_file and not s.input:
+                raise ValueError(f"the {s.stage!r} stage needs an 'input' file")
         return stages
 
     def stage(self, name: str) -> StageSpec | None:

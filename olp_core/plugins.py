@@ -30,19 +30,12 @@ BUILTIN = "olp_core.builtin"
 
 
 def stage_kinds() -> dict[str, Kind]:
-    from olp_core import stages
+    """The registry's kinds: one per stage of :data:`olp_core.pipeline.STAGES`, and robot
+    models (not a stage: the cell's ``robots[].model`` names them)."""
+    from olp_core.pipeline import STAGES
 
-    ks = [
-        Kind("cad_reader", "read", "olp_register_cad_readers", stages.CadReader, "CAD reader"),
-        Kind("geometry_classifier", "classify", "olp_register_geometry_classifiers", stages.GeometryClassifier,
-             "geometry classifier"),
-        Kind("sequencer", "sequence", "olp_register_sequencers", stages.Sequencer, "sequencer"),
-        Kind("checker", "check", "olp_register_checkers", stages.Checker, "checker"),
-        Kind("program_writer", "write", "olp_register_program_writers", stages.ProgramWriter, "program writer"),
-        Kind("controller_link", "link", "olp_register_controller_links", stages.ControllerLink, "controller link"),
-        Kind("scene_exporter", "scene", "olp_register_scene_exporters", stages.SceneExporter, "scene exporter"),
-        Kind("robot_model", None, "olp_register_robot_models", None, "robot model"),
-    ]
+    ks = [Kind(s.kind, s.name, s.hook, s.base, s.label) for s in STAGES]
+    ks.append(Kind("robot_model", None, "olp_register_robot_models", None, "robot model"))
     return {k.name: k for k in ks}
 
 

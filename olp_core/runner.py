@@ -10,33 +10,25 @@ import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from olp_core.context import PipelineState, StageContext
+from olp_core.context import NoProgress, RunProgress, StageContext
 from olp_core.errors import OlpError, StageError, UserInputError
 from olp_core.jobs import LoadedJob
 from olp_core.outdir import check_output_target, staged_output
+from olp_core.pipeline import inputs_for, new_state, stage_def
 from olp_core.plugins import Plugins
+from olp_core.sections import ReportSection
 from olp_core.validate import BoundStage, ValidJob, validate_job
 
 ARTIFACTS = "artifacts"
 
 
 def artifact_model(stage: str) -> type[BaseModel]:
-    """The pydantic model of a stage's artifact."""
-    from olp_core import domain, stages
-
-    return {
-        "read": domain.Block,
-        "classify": domain.SeamSet,
-        "sequence": domain.Sequence,
-        "check": stages.CheckReport,
-        "write": domain.ProgramSet,
-        "link": stages.LinkReport,
-        "scene": stages.SceneReport,
-    }[stage]
+    """The pydantic model of a stage's artifact (from the stage table)."""
+    return stage_def(stage).model
 
 
 def artifact_path(out_dir: Path, stage: str) -> Path:
@@ -58,9 +50,11 @@ class RunResult:
 
     out_dir: Path
     summary: dict[str, Any]
-    state: PipelineState
+    state: Any
+    """The :class:`~olp_core.pipeline.PipelineState`: every artifact of the run."""
     timings: list[StageTiming] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    sections: list[ReportSection] = field(default_factory=list)
 
 
 def default_output(loaded: LoadedJob) -> Path:
@@ -70,31 +64,15 @@ def default_output(loaded: LoadedJob) -> Path:
     return Path("out") / loaded.job.name
 
 
-def _execute(bound: BoundStage, impl: Any, ctx: StageContext, valid: ValidJob) -> BaseModel:
-    st = ctx.state
-    stage = bound.spec.stage
-    if stage == "read":
-        return impl.read(ctx.resolve(bound.spec.input), ctx)
-    if stage == "classify":
-        return impl.classify(st.block, ctx)
-    if stage == "sequence":
-        return impl.sequence(st.seams, ctx)
-    if stage == "check":
-        return impl.check(ctx)
-    if stage == "write":
-        from olp_core.planning import plan_programs
-
-        plan = plan_programs(st.seams, st.sequence, ctx.cell, st.block.name, valid.plan_options, block=st.block)
-        for skipped in plan.skipped:
-            ctx.warn(f"seam {skipped.seam} ({skipped.robot}): not programmed: {skipped.reason}")
-        for seam in plan.untouched:
-            ctx.warn(f"seam {seam.seam} ({seam.robot}): welded without touch sensing: {seam.reason}")
-        return impl.write(plan.programs, ctx)
-    if stage == "link":
-        return impl.send(st.programs, ctx)
-    if stage == "scene":
-        return impl.export(ctx)
-    raise AssertionError(stage)
+def _execute(bound: BoundStage, impl: Any, ctx: StageContext, state: BaseModel) -> BaseModel:
+    """Run one stage: its inputs taken from ``state`` as the stage table says."""
+    sdef = stage_def(bound.spec.stage)
+    path = ctx.resolve(bound.spec.input) if bound.spec.input else None
+    try:
+        inputs = inputs_for(sdef, state, path)
+    except LookupError as exc:
+        raise UserInputError(str(exc)) from None
+    return impl.run(inputs, ctx)
 
 
 def _load_artifact(out_dir: Path, stage: str) -> BaseModel:
@@ -108,13 +86,14 @@ def _load_artifact(out_dir: Path, stage: str) -> BaseModel:
 
 
 def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, from_stage: str | None = None,
-            seed: int | None = None, progress: Callable[[str, int, int], None] | None = None) -> RunResult:
+            seed: int | None = None, progress: RunProgress | None = None) -> RunResult:
     """Validate and run ``loaded``.
 
     :param out: output folder (default :func:`default_output`).
     :param from_stage: rerun from this stage, loading earlier artifacts from ``out``.
     :param seed: overrides the job's seed.
-    :param progress: called as ``progress(stage_label, index, count)`` before each stage.
+    :param progress: told when each stage starts and how far the running stage is
+        (:class:`~olp_core.context.RunProgress`; default: nothing shown).
     :raises JobValidationError: the job does not validate (nothing ran).
     :raises StageError: a stage failed (names stage, implementation and plugin).
     """
@@ -139,44 +118,70 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
     run_seed = job.seed if seed is None else seed
     timings: list[StageTiming] = []
     with staged_output(target, copy_existing=start > 0) as tmp:
+        reporter = progress or NoProgress()
         ctx = StageContext(cell=job.cell, out_dir=tmp, job_dir=loaded.folder, seed=run_seed, job_name=job.name,
-                           plugins=plugins, plan_options=valid.plan_options)
+                           plugins=plugins, reporter=reporter)
+        state = new_state()
         previous = _previous_timings(tmp) if start else {}
         for bound in valid.stages[:start]:
-            setattr(ctx.state, bound.spec.stage, _load_artifact(tmp, bound.spec.stage))
+            setattr(state, stage_def(bound.spec.stage).artifact, _load_artifact(tmp, bound.spec.stage))
             t = previous.get(bound.spec.stage)
             timings.append(StageTiming(bound.spec.stage, bound.spec.use, bound.entry.plugin,
                                        t if t is not None else 0.0, rerun=False))
         hook = plugins.pm.hook
         for bound in valid.stages[start:]:
             spec = bound.spec
-            if progress:
-                progress(str(spec), bound.index, len(valid.stages))
-            hook.olp_before_stage(stage=spec, ctx=ctx)
+            reporter.stage(str(spec), bound.index, len(valid.stages))
+            hook.olp_before_stage(stage=spec, ctx=ctx, state=state)
             t0 = time.perf_counter()
             try:
                 impl = bound.instantiate()
-                artifact = _execute(bound, impl, ctx, valid)
+                artifact = _execute(bound, impl, ctx, state)
                 if not isinstance(artifact, artifact_model(spec.stage)):
                     raise TypeError(f"returned {type(artifact).__name__}, "
                                     f"expected {artifact_model(spec.stage).__name__}")
             except BaseException as exc:
-                hook.olp_on_stage_error(stage=spec, ctx=ctx, error=exc)
+                hook.olp_on_stage_error(stage=spec, ctx=ctx, state=state, error=exc)
                 if isinstance(exc, (KeyboardInterrupt, SystemExit)):
                     raise
                 if isinstance(exc, StageError):
                     raise
                 raise StageError(spec.stage, spec.use, bound.entry.plugin, exc) from exc
             seconds = time.perf_counter() - t0
-            setattr(ctx.state, spec.stage, artifact)
-            hook.olp_after_stage(stage=spec, ctx=ctx, artifact=artifact, seconds=seconds)
+            setattr(state, stage_def(spec.stage).artifact, artifact)
+            hook.olp_after_stage(stage=spec, ctx=ctx, state=state, artifact=artifact, seconds=seconds)
             p = ctx.output_path(ARTIFACTS, f"{spec.stage}.json")
             p.write_text(artifact.model_dump_json(indent=2) + "\n", encoding="utf-8")
             timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
-        summary = build_summary(loaded, ctx, timings)
+        sections = report_sections(valid, state, ctx)
+        summary = build_summary(loaded, ctx, state, timings, sections)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     summary_out = dict(summary)
-    return RunResult(out_dir=target, summary=summary_out, state=ctx.state, timings=timings, warnings=ctx.warnings)
+    return RunResult(out_dir=target, summary=summary_out, state=state, timings=timings, warnings=ctx.warnings,
+                     sections=sections)
+
+
+def report_sections(valid: ValidJob, state: BaseModel, ctx: StageContext) -> list[ReportSection]:
+    """The sections each stage's implementation adds about its artifact, in stage order.
+    A section whose ``key`` another stage already used is an error naming both."""
+    out: list[ReportSection] = []
+    owners: dict[str, str] = {}
+    for bound in valid.stages:
+        artifact = getattr(state, stage_def(bound.spec.stage).artifact)
+        if artifact is None:
+            continue
+        try:
+            found = bound.instantiate().report_sections(artifact)
+        except Exception as exc:  # noqa: BLE001 - attributed to the plugin
+            raise StageError(bound.spec.stage, bound.spec.use, bound.entry.plugin, exc) from exc
+        for section in found:
+            if section.key in owners:
+                raise StageError(bound.spec.stage, bound.spec.use, bound.entry.plugin,
+                                 ValueError(f"report section key {section.key!r} is already used by "
+                                            f"{owners[section.key]}"))
+            owners[section.key] = f"{bound.spec.stage}: {bound.spec.use} ({bound.entry.plugin})"
+            out.append(section)
+    return out
 
 
 def _previous_timings(out_dir: Path) -> dict[str, float]:

@@ -130,11 +130,13 @@ class ${cls}Writer(ProgramWriter):
     class Options(Options):
         folder: str = Field("$name", description="sub-folder of the output folder for the programs")
 
-    def write(self, programs, ctx):
+    def run(self, inputs, ctx):
+        """Write the plan's programs (``inputs.plan.programs``) into the folder."""
         from olp_core.domain import ProgramSet, WrittenProgram
         from olp_core.naming import safe_filename
 
         folder = safe_filename(self.options.folder)
+        programs = inputs.plan.programs
         written = []
         for prog in programs:
             name = safe_filename(prog.name)
@@ -163,7 +165,8 @@ class FolderLink(ControllerLink):
     class Options(Options):
         inbox: str = Field(description="folder the controller reads programs from")
 
-    def send(self, programs, ctx):
+    def run(self, inputs, ctx):
+        """Copy the written programs (``inputs.programs``) into the inbox."""
         import shutil
 
         from olp_core.errors import ControllerError
@@ -173,7 +176,7 @@ class FolderLink(ControllerLink):
         if not inbox.is_dir():
             raise ControllerError(f"controller folder {inbox} does not exist")
         runs = []
-        for wp in programs.written:
+        for wp in inputs.programs.written:
             for rel in wp.files:
                 shutil.copyfile(ctx.out_dir / rel, inbox / (ctx.out_dir / rel).name)
             runs.append(RobotRun(robot=wp.robot, program=wp.name, transferred=True))
@@ -185,7 +188,8 @@ _TEST = '''"""The $name writer writes one line per step (run: pytest tests/)."""
 from __future__ import annotations
 
 from olp_core.context import StageContext
-from olp_core.domain import Cell, NeutralProgram, ProgramPoint, RobotMount, Step
+from olp_core.domain import Cell, NeutralProgram, Plan, ProgramPoint, RobotMount, RobotPlan, SeamSet, Step
+from olp_core.stages import WriteInputs
 from olp_$name.writer import ${cls}Writer
 
 
@@ -196,7 +200,8 @@ def test_writer_writes_one_line_per_step(tmp_path):
                           steps=[Step(kind="home"), Step(kind="move_linear", point="T01", speed_mm_s=80.0),
                                  Step(kind="arc_on"), Step(kind="arc_off"), Step(kind="home")])
     ctx = StageContext(cell=Cell(robots=[RobotMount(name="R1", model="any")]), out_dir=tmp_path)
-    result = ${cls}Writer().write([prog], ctx)
+    plan = Plan(planner="test", block="B1", robots=[RobotPlan(robot="R1", program=prog)])
+    result = ${cls}Writer().run(WriteInputs(plan=plan, seams=SeamSet(block="B1", classifier="test", seams=[])), ctx)
     text = (tmp_path / result.written[0].files[0]).read_text()
     assert text.splitlines() == ["PROGRAM B1_R1 ROBOT R1 BLOCK B1", "POINT T01 100.0 0.0 50.0 180.0 0.0 0.0",
                                  "HOME", "MOVL T01 80mm/s", "ARCON", "ARCOFF", "HOME", "END"]
@@ -207,12 +212,14 @@ _README = """# olp-$dist
 $title robot programs for olp, made with `olp new-plugin $name`. See the project's
 `docs/writing-a-plugin.md` for what each part does.
 
-- writer `$name`: neutral programs -> `<folder>/<program>.txt`
+- writer `$name`: the plan's neutral programs -> `<folder>/<program>.txt`
 - link `$name-folder`: copies the programs into a controller folder
 
 Install it next to olp (`pip install -e .`), check `olp plugins`, and use it in a job:
 
 ```yaml
+  - stage: plan
+    use: standard
   - stage: write
     use: $name
   - stage: link

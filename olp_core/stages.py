@@ -1,11 +1,22 @@
-"""Stage interfaces. Every implementation derives from one of these base classes and
-carries a nested pydantic ``Options`` model (``extra="forbid"``) validated from the
-job's ``options`` before anything runs.
+"""Stage interfaces.
+
+Every implementation derives from one of the base classes below and carries a nested
+pydantic ``Options`` model (``extra="forbid"``) validated from the job's ``options``
+before anything runs. Every stage has the same method shape::
+
+    artifact = implementation.run(inputs, ctx)
+
+``inputs`` is the stage's frozen ``…Inputs`` dataclass: its fields are the artifacts of
+earlier stages the stage receives (named as :data:`olp_core.pipeline.STAGES` names them:
+``block``, ``seams``, ``sequence``, ``plan``, ``check``, ``programs``, ``link``) — a stage
+sees nothing else of the run. ``ctx`` (:class:`~olp_core.context.StageContext`) gives the
+cell, the seed, the output folder, robot models, warnings and progress.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -13,7 +24,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
-    from olp_core.domain import Block, NeutralProgram, ProgramSet, SeamSet, Sequence
+    from olp_core.domain import Block, Plan, ProgramSet, SeamSet, Sequence
+    from olp_core.sections import ReportSection
 
 
 class Options(BaseModel):
@@ -40,6 +52,95 @@ class Implementation(ABC):  # noqa: B024 - common base of the stage ABCs; the ab
         doc = (cls.__doc__ or "").strip().splitlines()
         return doc[0] if doc else ""
 
+    def report_sections(self, artifact: BaseModel) -> list["ReportSection"]:
+        """Sections this implementation adds to the report and ``summary.json`` about its
+        own ``artifact`` (the one its ``run`` returned, or the saved one on ``--from``).
+        Default: none. Read only ``artifact`` and ``self.options``."""
+        return []
+
+
+# --------------------------------------------------------------------------------------
+# Inputs: one frozen dataclass per stage; its fields are the artifacts the stage receives
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ReadInputs:
+    """``path``: the CAD file named by the job's ``input`` (resolved against the job file)."""
+
+    path: Path
+
+
+@dataclass(frozen=True)
+class ClassifyInputs:
+    """``block``: the read stage's block ({O}, mm)."""
+
+    block: "Block"
+
+
+@dataclass(frozen=True)
+class SequenceInputs:
+    """``seams``: the classified seams (teaching points in {W}, mm, deg)."""
+
+    seams: "SeamSet"
+
+
+@dataclass(frozen=True)
+class PlanInputs:
+    """``block`` (plates for via points and touch checks), ``seams``, and the
+    ``sequence`` to plan."""
+
+    block: "Block"
+    seams: "SeamSet"
+    sequence: "Sequence"
+
+
+@dataclass(frozen=True)
+class CheckInputs:
+    """``block``, ``seams``, the ``sequence`` the plan was made from, and the ``plan`` to
+    verify."""
+
+    block: "Block"
+    seams: "SeamSet"
+    sequence: "Sequence"
+    plan: "Plan"
+
+
+@dataclass(frozen=True)
+class WriteInputs:
+    """``plan`` (its programs are written) and ``seams`` (their welding data)."""
+
+    plan: "Plan"
+    seams: "SeamSet"
+
+
+@dataclass(frozen=True)
+class LinkInputs:
+    """``programs`` (the files the write stage wrote) and ``block`` (what a controller's
+    sensors meet)."""
+
+    programs: "ProgramSet"
+    block: "Block"
+
+
+@dataclass(frozen=True)
+class SceneInputs:
+    """``block`` and ``seams``; ``sequence``, ``plan``, ``check`` and ``link`` when the job
+    has those stages (``None`` otherwise): the motion shown is the controller's trace when
+    there is one, else the check's trajectory."""
+
+    block: "Block"
+    seams: "SeamSet"
+    sequence: "Sequence | None" = None
+    plan: "Plan | None" = None
+    check: "CheckReport | None" = None
+    link: "LinkReport | None" = None
+
+
+# --------------------------------------------------------------------------------------
+# Base classes, one per stage kind
+# --------------------------------------------------------------------------------------
+
 
 class CadReader(Implementation):
     """Reads one CAD file into a :class:`~olp_core.domain.Block` ({O}, mm)."""
@@ -50,49 +151,69 @@ class CadReader(Implementation):
         return False
 
     @abstractmethod
-    def read(self, path: Path, ctx: "StageContext | None" = None) -> "Block": ...
+    def run(self, inputs: ReadInputs, ctx: "StageContext | None" = None) -> "Block": ...
+
+    def read(self, path: Path, ctx: "StageContext | None" = None) -> "Block":
+        """``run(ReadInputs(path), ctx)``: read one file (for library use)."""
+        return self.run(ReadInputs(Path(path)), ctx)
 
 
 class GeometryClassifier(Implementation):
     """Classifies a block's welds into seams with teaching points."""
 
     @abstractmethod
-    def classify(self, block: "Block", ctx: "StageContext") -> "SeamSet": ...
+    def run(self, inputs: ClassifyInputs, ctx: "StageContext") -> "SeamSet": ...
+
+    def classify(self, block: "Block", ctx: "StageContext") -> "SeamSet":
+        """``run(ClassifyInputs(block), ctx)`` (for library use)."""
+        return self.run(ClassifyInputs(block), ctx)
 
 
 class Sequencer(Implementation):
     """Orders seams per robot and picks each seam's direction."""
 
     @abstractmethod
-    def sequence(self, seams: "SeamSet", ctx: "StageContext") -> "Sequence": ...
+    def run(self, inputs: SequenceInputs, ctx: "StageContext") -> "Sequence": ...
+
+    def sequence(self, seams: "SeamSet", ctx: "StageContext") -> "Sequence":
+        """``run(SequenceInputs(seams), ctx)`` (for library use)."""
+        return self.run(SequenceInputs(seams), ctx)
+
+
+class Planner(Implementation):
+    """Plans the robot programs of a sequence: steps, via points, touch sensing, gantry
+    stations and IK branches."""
+
+    @abstractmethod
+    def run(self, inputs: PlanInputs, ctx: "StageContext") -> "Plan": ...
 
 
 class Checker(Implementation):
-    """Checks reachability, collisions and motion time of the sequenced seams."""
+    """Verifies a plan: reachability, collisions and motion time."""
 
     @abstractmethod
-    def check(self, ctx: "StageContext") -> "CheckReport": ...
+    def run(self, inputs: CheckInputs, ctx: "StageContext") -> "CheckReport": ...
 
 
 class ProgramWriter(Implementation):
-    """Writes vendor programs from neutral programs."""
+    """Writes vendor programs from the plan's neutral programs."""
 
     @abstractmethod
-    def write(self, programs: list["NeutralProgram"], ctx: "StageContext") -> "ProgramSet": ...
+    def run(self, inputs: WriteInputs, ctx: "StageContext") -> "ProgramSet": ...
 
 
 class ControllerLink(Implementation):
     """Transfers written programs to a controller and, where it can, runs them."""
 
     @abstractmethod
-    def send(self, programs: "ProgramSet", ctx: "StageContext") -> "LinkReport": ...
+    def run(self, inputs: LinkInputs, ctx: "StageContext") -> "LinkReport": ...
 
 
 class SceneExporter(Implementation):
     """Exports the cell, block, seams and motion as a scene."""
 
     @abstractmethod
-    def export(self, ctx: "StageContext") -> "SceneReport": ...
+    def run(self, inputs: SceneInputs, ctx: "StageContext") -> "SceneReport": ...
 
 
 # --------------------------------------------------------------------------------------

@@ -5,7 +5,9 @@ Keys (later stages add theirs; these stay): ``job``, ``seed``, ``stages`` (each
 ``by_class``, ``by_case``), ``robots`` (per robot: ``seams``, ``weld_mm``,
 ``travel_mm``, ``cycle_time_s`` (the controller's when it executed the program, else the
 check stage's simulation), ``joint_travel_deg``, reachability), ``sequence``,
-``programs`` (paths relative to the output folder), ``files``, ``warnings``.
+``plan`` (per robot the seams programmed, the seams left out and why), ``programs``
+(paths relative to the output folder), ``files``, ``sections`` (each implementation's own
+figures, by the section's key: :mod:`olp_core.sections`), ``warnings``.
 """
 
 from __future__ import annotations
@@ -21,8 +23,10 @@ def _r(x: float | None, nd: int = 1) -> float | None:
     return None if x is None else round(float(x), nd)
 
 
-def build_summary(loaded: LoadedJob, ctx: StageContext, timings: list) -> dict[str, Any]:
-    st = ctx.state
+def build_summary(loaded: LoadedJob, ctx: StageContext, st: Any, timings: list,
+                  sections: list | None = None) -> dict[str, Any]:
+    """``summary.json`` of a run: ``st`` is the run's PipelineState, ``sections`` the
+    implementations' report sections."""
     out: dict[str, Any] = {
         "job": loaded.job.name,
         "job_file": str(loaded.path),
@@ -49,10 +53,16 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, timings: list) -> dict[s
     if st.sequence is not None:
         seq = st.sequence
         out["sequence"] = {"sequencer": seq.sequencer, "metric": seq.metric, "cost": _r(seq.cost, 3),
-                           **{k: v for k, v in seq.details.items() if isinstance(v, (int, float, str, bool))}}
+                           "optimal": seq.optimal}
         for r in seq.robots:
             robots.setdefault(r.robot, {"robot": r.robot}).update(
                 seams=len(r.visits), weld_mm=_r(r.weld_mm), travel_mm=_r(r.travel_mm))
+    if st.plan is not None:
+        plan = st.plan
+        out["plan"] = {"planner": plan.planner,
+                       "robots": {r.robot: {"seams": len(r.seams), "steps": len(r.program.steps)} for r in plan.robots},
+                       "skipped": [x.model_dump() for x in plan.skipped],
+                       "untouched": [x.model_dump() for x in plan.untouched]}
     if st.check is not None:
         for r in st.check.robots:
             robots.setdefault(r.robot, {"robot": r.robot}).update(
@@ -74,12 +84,13 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, timings: list) -> dict[s
     else:
         out["programs"] = []
     if st.sequence is not None:
-        files += [p for p in st.sequence.details.get("pictures", []) if isinstance(p, str)]
+        files += list(st.sequence.files)
     for art in (st.check, st.scene):
         if art is not None:
             files += list(art.files)
     if st.link is not None:
         files += [r.trace_file for r in st.link.robots if r.trace_file]
     out["files"] = files
+    out["sections"] = {x.key: x.data for x in sections or []}
     out["warnings"] = list(ctx.warnings)
     return out

@@ -1,6 +1,6 @@
 """Whether a planned touch search meets the plates it is meant for, wherever the block lies.
 
-A touch pair (:mod:`olp_core.planning`) searches from a start point first along the web
+A touch pair (:mod:`olp_core.plan.touch_pairs`) searches from a start point first along the web
 direction, backs off from the web contact, then searches along the plate direction. It
 measures the block's real position only if both searches end on the two plates of the
 seam, and keep ending there when the block lies a few millimetres off the drawing. Near a

@@ -30,17 +30,16 @@ class BoundStage:
 class ValidJob:
     loaded: LoadedJob
     stages: list[BoundStage]
-    plan_options: Any
 
 
 def _problem(loaded: LoadedJob, loc: tuple, message: str) -> JobProblem:
     return JobProblem(loc=format_loc(loc), line=loaded.line_of(loc), message=message)
 
 
-def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem], list[BoundStage], Any]:
+def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem], list[BoundStage]]:
     """Every problem of ``loaded`` against the registry: unknown implementations (with the
     registered choices), options that do not validate, missing input files, unknown robot
-    models, planner options. Returns the problems, the bound stages and the plan options."""
+    models. Returns the problems and the bound stages."""
     problems: list[JobProblem] = []
     bound: list[BoundStage] = []
     job = loaded.job
@@ -79,22 +78,12 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
                                          f"expected {model.dof} joint value{'s' if model.dof != 1 else ''} "
                                          f"({', '.join(model.joint_names)}) for model {robot.model!r}, "
                                          f"got {len(robot.home_deg)}"))
-    plan_options = None
-    try:
-        from olp_core.planning import PlanOptions
-
-        plan_options = PlanOptions.model_validate(job.plan)
-    except ValidationError as exc:
-        for err in exc.errors():
-            msg = ("unknown option" if err.get("type") == "extra_forbidden"
-                   else err.get("msg", "invalid").removeprefix("Value error, "))
-            problems.append(_problem(loaded, ("plan", *err.get("loc", ())), msg))
-    return problems, bound, plan_options
+    return problems, bound
 
 
 def validate_job(loaded: LoadedJob, plugins: Plugins) -> ValidJob:
     """Validate ``loaded`` completely; raise :class:`JobValidationError` listing every problem."""
-    problems, bound, plan_options = job_problems(loaded, plugins)
+    problems, bound = job_problems(loaded, plugins)
     if problems:
         raise JobValidationError(loaded.path, problems)
-    return ValidJob(loaded, bound, plan_options)
+    return ValidJob(loaded, bound)

@@ -9,11 +9,13 @@ import pytest
 
 from olp_core.check.kinematic import KinematicChecker
 from olp_core.context import StageContext
-from olp_core.domain import (Cell, Gantry, GeometryClass, RobotMount, RobotSequence, Seam, SeamSet, SeamVisit,
-                             Sequence, TeachingPoint, WeldingConditions, Zone)
+from olp_core.domain import (Block, Cell, Gantry, GeometryClass, RobotMount, RobotSequence, Seam, SeamSet,
+                             SeamVisit, Sequence, TeachingPoint, WeldingConditions, Zone)
 from olp_core.motion.io import read_trajectory
 from olp_core.motion.profiles import move_time_s
+from olp_core.plan.standard import StandardPlanner
 from olp_core.plugins import load_plugins
+from olp_core.stages import CheckInputs, PlanInputs
 
 
 def _seam(sid, start, end, rpy=(180.0, 0.0, 0.0), speed=None) -> Seam:
@@ -29,12 +31,20 @@ def _seam(sid, start, end, rpy=(180.0, 0.0, 0.0), speed=None) -> Seam:
                 conditions=None if speed is None else WeldingConditions(current_a=200, voltage_v=24, speed_mm_s=speed))
 
 
-def _ctx(tmp_path: Path, cell: Cell, seams: list[Seam], visits: dict[str, list[SeamVisit]]) -> StageContext:
+def _ctx(tmp_path: Path, cell: Cell, seams: list[Seam], visits: dict[str, list[SeamVisit]]) -> tuple:
+    """A context and the check's inputs: the seams planned (standard planner) in the given order."""
     ctx = StageContext(cell=cell, out_dir=tmp_path, plugins=load_plugins())
-    ctx.state.classify = SeamSet(block="b", classifier="test", seams=seams)
-    ctx.state.sequence = Sequence(sequencer="test", robots=[RobotSequence(robot=r, visits=v)
-                                                            for r, v in visits.items()])
-    return ctx
+    return ctx, (seams, visits)
+
+
+def _check(ctx_inputs, check_options=None, **plan_options):
+    ctx, (seams, visits) = ctx_inputs
+    block = Block(name="b")
+    seam_set = SeamSet(block="b", classifier="test", seams=seams)
+    seq = Sequence(sequencer="test", robots=[RobotSequence(robot=r, visits=v) for r, v in visits.items()])
+    plan = StandardPlanner(StandardPlanner.Options(**plan_options)).run(PlanInputs(block, seam_set, seq), ctx)
+    checker = KinematicChecker(check_options or KinematicChecker.Options(collision=False))
+    return checker.run(CheckInputs(block, seam_set, seq, plan), ctx)
 
 
 def _fanuc_cell() -> Cell:
@@ -46,7 +56,7 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
     seams = [_seam("W-1", (900.0, -200.0, 300.0), (900.0, 200.0, 300.0), speed=10.0),
              _seam("W-2", (4000.0, 0.0, 300.0), (4100.0, 0.0, 300.0))]
     ctx = _ctx(tmp_path, _fanuc_cell(), seams, {"R1": [SeamVisit(seam="W-1"), SeamVisit(seam="W-2")]})
-    rep = KinematicChecker(KinematicChecker.Options(collision=False)).check(ctx)
+    rep = _check(ctx, KinematicChecker.Options(collision=False))
     rc = rep.robots[0]
     assert rc.points == 8 and rc.reachable == 4
     assert {(i.seam, i.point, i.reason) for i in rc.unreachable} == {
@@ -60,7 +70,7 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
     assert rc.cycle_time_s == pytest.approx(tr.segments[-1].t1_s)
     assert len(tr.positions) == int(rc.cycle_time_s / 0.016 + 1e-9) + 1
     assert tr.arc_on.any() and not tr.arc_on[0]
-    # the planned program (olp_core.planning): home, via above the approach, approach, touch
+    # the planned program (olp_core.plan): home, via above the approach, approach, touch
     # start, touch web, shift, touch plate, start, weld, retreat, via, home (W-2 left out)
     assert [s.kind for s in tr.segments] == ["joint"] * 3 + ["linear"] * 7 + ["joint"] * 2
     assert [s.seam for s in tr.segments] == [None, None] + ["W-1"] * 8 + [None, None]
@@ -68,8 +78,8 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
     from olp_core.kinematics.poses import pose_from_xyzwpr
     from olp_core.kinematics.solver import RobotSolver
 
-    kin = kinematics_for(ctx.robot_model("fanuc_m6ib"))
-    solver = RobotSolver(ctx.robot_model("fanuc_m6ib"), ctx.cell.robots[0], ctx.cell)
+    kin = kinematics_for(ctx[0].robot_model("fanuc_m6ib"))
+    solver = RobotSolver(ctx[0].robot_model("fanuc_m6ib"), ctx[0].cell.robots[0], ctx[0].cell)
 
     def tcp_at(t_s):
         q = kin.to_controller(tr.positions[int(round(t_s / 0.016))])
@@ -79,7 +89,7 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
     np.testing.assert_allclose(tcp_at(tr.segments[1].t1_s), (900.0, -200.0, 500.0), atol=0.5)
     # the first travel move takes the synchronised time to the via point at 30 % speed, rounded up to 5 ms
     q_via = solver.solve(pose_from_xyzwpr([900.0, -200.0, 500.0, 180.0, 0.0, 0.0]), solver.home()).best
-    t_travel = float(move_time_s(solver.home(), q_via, ctx.robot_model("fanuc_m6ib"), 30.0))
+    t_travel = float(move_time_s(solver.home(), q_via, ctx[0].robot_model("fanuc_m6ib"), 30.0))
     assert tr.segments[1].t1_s == pytest.approx(np.ceil(t_travel / 0.005 - 1e-9) * 0.005)
     # touches are simulated to the nominal contact: 30 mm (the standoff) at 35 mm/s, the
     # shift 10 mm at 30 mm/s, each with 2000 mm/s² ramps, rounded up to 5 ms
@@ -96,11 +106,11 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
 def test_reversed_visit_welds_from_the_end_and_names_points_as_the_seam(tmp_path):
     seams = [_seam("W-1", (900.0, -200.0, 300.0), (900.0, 200.0, 300.0))]
     ctx = _ctx(tmp_path, _fanuc_cell(), seams, {"R1": [SeamVisit(seam="W-1", reversed=True)]})
-    rep = KinematicChecker(KinematicChecker.Options(collision=False, home_at_end=False)).check(ctx)
+    rep = _check(ctx, motion={"home_at_end": False})
     tr = read_trajectory(tmp_path / rep.files[0])
     from olp_core.kinematics.chain import kinematics_for
 
-    kin = kinematics_for(ctx.robot_model("fanuc_m6ib"))
+    kin = kinematics_for(ctx[0].robot_model("fanuc_m6ib"))
     last = kin.to_controller(tr.positions[-1])
     tcp_y = kin.fk(last)[1][1, 3]
     assert tcp_y == pytest.approx(-200.0, abs=1.0)  # ends near the seam's start (its retreat = approach point)
@@ -113,7 +123,7 @@ def test_same_inputs_give_byte_identical_files(tmp_path):
         d = tmp_path / str(k)
         d.mkdir()
         ctx = _ctx(d, _fanuc_cell(), seams, {"R1": [SeamVisit(seam="W-1")]})
-        rep = KinematicChecker(KinematicChecker.Options(collision=False)).check(ctx)
+        rep = _check(ctx, KinematicChecker.Options(collision=False))
         out.append(((d / rep.files[0]).read_bytes(), rep.model_dump_json()))
     assert out[0] == out[1]
 
@@ -125,7 +135,7 @@ def test_gantry_robot_welds_a_long_seam_by_moving_the_gantry(tmp_path):
     rpy = (-135.0, 0.0, 0.0)  # torch 45° down towards +y: a fillet
     seams = [_seam("W-1", (500.0, 300.0, 0.0), (3500.0, 300.0, 0.0), rpy=rpy, speed=50.0)]
     ctx = _ctx(tmp_path, cell, seams, {"G1": [SeamVisit(seam="W-1")]})
-    rep = KinematicChecker(KinematicChecker.Options(collision=False, trajectory="npz")).check(ctx)
+    rep = _check(ctx, KinematicChecker.Options(collision=False, trajectory="npz"))
     rc = rep.robots[0]
     assert rc.reachable == rc.points == 4 and rc.unreachable == []
     assert rep.files == ["check/G1.trajectory.npz"]

@@ -11,8 +11,8 @@ from olp_core.validate import job_problems, validate_job
 
 def test_toy_job_validates(toy_job, toy_plugins):
     valid = validate_job(load_job(toy_job), toy_plugins)
-    assert [b.spec.stage for b in valid.stages] == ["read", "classify", "sequence", "write"]
-    assert valid.stages[3].options.suffix == ".txt"
+    assert [b.spec.stage for b in valid.stages] == ["read", "classify", "sequence", "plan", "write"]
+    assert valid.stages[4].options.suffix == ".txt"
 
 
 def test_unknown_top_level_key_is_named_with_its_line(write_job):
@@ -50,6 +50,7 @@ def test_stage_order_and_needs(write_job):
         stages:
           - {stage: read, use: toy, input: x}
           - {stage: sequence, use: as-read}
+          - {stage: plan, use: standard}
         """)
     with pytest.raises(JobValidationError) as exc:
         load_job(p)
@@ -61,6 +62,7 @@ def test_stage_order_and_needs(write_job):
           - {stage: read, use: toy, input: x}
           - {stage: classify, use: toy}
           - {stage: sequence, use: as-read}
+          - {stage: plan, use: standard}
           - {stage: scene, use: usd}
           - {stage: write, use: toy}
         """)
@@ -87,8 +89,10 @@ def test_unknown_use_lists_choices_and_bad_options_have_key_paths(write_job, toy
             use: tyo
           - stage: sequence
             use: as-read
+          - stage: plan
+            use: standard
         """)
-    problems, _, _ = job_problems(load_job(p), toy_plugins)
+    problems, _ = job_problems(load_job(p), toy_plugins)
     got = {(q.loc, q.line): q.message for q in problems}
     assert any(loc == "stages[0].options.scale" and line == 11 for loc, line in got)
     assert got[("stages[0].options.colour", 12)].startswith("unknown option")
@@ -103,7 +107,7 @@ def test_missing_input_file_is_a_problem(write_job, toy_plugins):
         stages:
           - {stage: read, use: toy, input: missing.toy}
         """)
-    problems, _, _ = job_problems(load_job(p), toy_plugins)
+    problems, _ = job_problems(load_job(p), toy_plugins)
     assert problems[0].loc == "stages[0].input" and "input file not found" in problems[0].message
 
 

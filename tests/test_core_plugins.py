@@ -115,8 +115,9 @@ def test_lifecycle_hooks_run_in_order(toy_plugins, toy_job, tmp_path):
 
     class Spy:
         @hookimpl
-        def olp_before_stage(self, stage, ctx):
-            calls.append(f"before {stage.stage}")
+        def olp_before_stage(self, stage, ctx, state):
+            held = sum(getattr(state, f) is not None for f in type(state).model_fields)
+            calls.append(f"before {stage.stage} ({held})")
 
         @hookimpl
         def olp_after_stage(self, stage, ctx, artifact, seconds):
@@ -128,9 +129,10 @@ def test_lifecycle_hooks_run_in_order(toy_plugins, toy_job, tmp_path):
 
     toy_plugins.pm.register(Spy(), name="spy")
     run_job(load_job(toy_job), toy_plugins, out=tmp_path / "out")
-    assert calls == [
-        "before read", "after read Block",
-        "before classify", "after classify SeamSet",
-        "before sequence", "after sequence Sequence",
-        "before write", "after write ProgramSet",
+    assert calls == [  # with the number of artifacts the state holds before each stage
+        "before read (0)", "after read Block",
+        "before classify (1)", "after classify SeamSet",
+        "before sequence (2)", "after sequence Sequence",
+        "before plan (3)", "after plan Plan",
+        "before write (4)", "after write ProgramSet",
     ]

@@ -17,11 +17,11 @@ def test_run_writes_artifacts_summary_and_programs(toy_job, toy_plugins, tmp_pat
     out = tmp_path / "out"
     result = run_job(load_job(toy_job), toy_plugins, out=out)
     assert sorted(p.name for p in (out / "artifacts").iterdir()) == [
-        "classify.json", "read.json", "sequence.json", "write.json"]
+        "classify.json", "plan.json", "read.json", "sequence.json", "write.json"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["job"] == "toyjob" and summary["seed"] == 3
     assert [(s["stage"], s["use"]) for s in summary["stages"]] == [
-        ("read", "toy"), ("classify", "toy"), ("sequence", "as-read"), ("write", "toy")]
+        ("read", "toy"), ("classify", "toy"), ("sequence", "as-read"), ("plan", "standard"), ("write", "toy")]
     assert all(s["seconds"] >= 0 for s in summary["stages"])
     assert summary["seams"] == {"count": 2, "by_class": {"horizontal_line": 2}, "by_case": {"4": 2},
                                 "length_mm": 2000.0}
@@ -45,7 +45,7 @@ def test_rerun_from_a_stage_loads_earlier_artifacts(toy_job, toy_plugins, tmp_pa
     run_job(load_job(toy_job), toy_plugins, out=out)
     before = (out / "artifacts" / "read.json").read_bytes()
     res = run_job(load_job(toy_job), toy_plugins, out=out, from_stage="sequence")
-    assert [t.rerun for t in res.timings] == [False, False, True, True]
+    assert [t.rerun for t in res.timings] == [False, False, True, True, True]
     assert (out / "artifacts" / "read.json").read_bytes() == before
     assert res.state.block.name == "block"
 
@@ -54,7 +54,7 @@ def test_a_failing_stage_is_attributed_and_leaves_no_output(toy_job, toy_plugins
     class Failing(Sequencer):
         """Fails."""
 
-        def sequence(self, seams, ctx):
+        def run(self, inputs, ctx):
             (ctx.output_path("half.txt")).write_text("x")
             raise ValueError("no order found")
 

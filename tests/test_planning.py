@@ -10,7 +10,7 @@ from pydantic import ValidationError
 from olp_core.domain import Cell, RobotMount, RobotSequence, Seam, SeamSet, SeamVisit, Sequence, WeldingConditions
 from olp_core.domain.seam import TeachingPoint
 from olp_core.errors import UserInputError
-from olp_core.planning import PlanOptions, neutral_programs_from_sequence, plan_programs, touch_directions
+from olp_core.plan import PlanOptions, plan_programs, touch_directions
 
 TORCH = (0.7071, 0.0, -0.7071)
 
@@ -135,16 +135,23 @@ def test_holes_and_disabled_touch_get_no_touch_steps():
 
 def test_case_3_seams_are_skipped_and_reported():
     c3 = seam("W-5", [(0.0, 0.0, 20.0), (0.0, 10.0, 20.0)], torch_case=3)
-    c3_note = seam("W-6", [(0.0, 0.0, 20.0), (0.0, 10.0, 20.0)], notes=["case 3: both edges shorter than 20 mm"])
+    c3b = seam("W-6", [(0.0, 0.0, 20.0), (0.0, 10.0, 20.0)], torch_case=3)
     seqs = Sequence(sequencer="t", robots=[
         RobotSequence(robot="R1", visits=[SeamVisit(seam="W-5"), SeamVisit(seam="W-1"), SeamVisit(seam="W-6")]),
         RobotSequence(robot="R2", visits=[SeamVisit(seam="W-6")]),
     ])
-    res = plan_programs(SeamSet(block="B", classifier="t", seams=[S1, c3, c3_note]), seqs, CELL, "B")
+    res = plan_programs(SeamSet(block="B", classifier="t", seams=[S1, c3, c3b]), seqs, CELL, "B")
     assert [p.robot for p in res.programs] == ["R1"]             # R2 has nothing left to weld
     assert {s.seam for s in res.programs[0].steps} == {None, "W-1"}
     assert [(s.seam, s.robot) for s in res.skipped] == [("W-5", "R1"), ("W-6", "R1"), ("W-6", "R2")]
     assert res.skipped[0].reason.startswith("case 3")
+
+
+def test_case_3_is_the_typed_torch_case_not_a_note():
+    noted = seam("W-6", [(0.0, 0.0, 20.0), (0.0, 10.0, 20.0)], notes=["case 3: both edges shorter than 20 mm"])
+    seqs = Sequence(sequencer="t", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam="W-6")])])
+    res = plan_programs(SeamSet(block="B", classifier="t", seams=[noted]), seqs, CELL, "B")
+    assert res.skipped == [] and {s.seam for s in res.programs[0].steps} == {None, "W-6"}
 
 
 def test_seam_conditions_go_on_arc_on_and_set_the_weld_speed():
@@ -170,9 +177,6 @@ def test_deterministic():
     a = _plan([SeamVisit(seam="W-1"), SeamVisit(seam="W-2", reversed=True)])
     b = _plan([SeamVisit(seam="W-1"), SeamVisit(seam="W-2", reversed=True)])
     assert a.model_dump_json() == b.model_dump_json()
-    seq = Sequence(sequencer="t", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam="W-1")])])
-    ss = SeamSet(block="B", classifier="t", seams=[S1])
-    assert neutral_programs_from_sequence(ss, seq, CELL, "B") == plan_programs(ss, seq, CELL, "B").programs
 
 
 def test_via_points_clear_the_plates_between_two_seams_when_the_block_is_given():

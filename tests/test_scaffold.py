@@ -66,7 +66,8 @@ def test_generated_plugin_runs_a_job(acme, tmp_path):
     inbox = tmp_path / "inbox"
     inbox.mkdir()
     stages = [s for s in loaded.job.stages if s.stage in ("read", "classify")]
-    stages += [StageSpec(stage="sequence", use="as-read"), StageSpec(stage="write", use="acme"),
+    stages += [StageSpec(stage="sequence", use="as-read"), StageSpec(stage="plan", use="standard"),
+               StageSpec(stage="write", use="acme"),
                StageSpec(stage="link", use="acme-folder", options={"inbox": str(inbox)})]
     loaded.job.stages = stages
     res = run_job(loaded, plugins, out=tmp_path / "out")

@@ -3,6 +3,7 @@ validates, seams and teaching points carry their ids, time-code settings, GLB an
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 import json
 import struct
 
@@ -25,7 +26,7 @@ from olp_core.plugins import load_plugins
 from olp_core.robots import RobotModel
 from olp_core.scene.build import sample_indices, static_pose
 from olp_core.scene.usd import UsdSceneExporter
-from olp_core.stages import CheckReport, LinkReport, RobotRun
+from olp_core.stages import SceneInputs, CheckReport, LinkReport, RobotRun
 
 LIM = 'effort="1" velocity="1"'
 
@@ -127,9 +128,10 @@ def ctx(tmp_path):
                         RobotMount(name="R-2", model="arm6_rail", base=(0.0, 2000.0, 0.0, 0.0))],
                 placement=Placement(x_mm=1000.0, y_mm=-500.0, z_mm=0.0, rz_deg=15.0))
     c = StageContext(cell=cell, out_dir=tmp_path, plugins=plugins, job_name="t")
-    c.state.read = Block(name="B1", geometry=BlockGeometry(meshes=[plate("P1", (3000, 2000, 12), (1500, 1000, -6)),
+    c.state = SimpleNamespace(block=None, seams=None, sequence=None, check=None, link=None)  # the scene's inputs
+    c.state.block = Block(name="B1", geometry=BlockGeometry(meshes=[plate("P1", (3000, 2000, 12), (1500, 1000, -6)),
                                                                   plate("L-1", (3000, 12, 300), (1500, 1000, 150))]))
-    c.state.classify = SeamSet(block="B1", classifier="t", seams=[
+    c.state.seams = SeamSet(block="B1", classifier="t", seams=[
         seam("W1-a", (1200.0, 490.0, 0.0), (3800.0, 490.0, 0.0)),
         seam("W2", (1200.0, 510.0, 0.0), (3800.0, 510.0, 0.0), GeometryClass.VERTICAL_LINE)])
     c.state.sequence = Sequence(sequencer="t", robots=[
@@ -147,8 +149,13 @@ def ctx(tmp_path):
     return c
 
 
+def _inputs(ctx) -> SceneInputs:
+    st = ctx.state
+    return SceneInputs(block=st.block, seams=st.seams, sequence=st.sequence, check=st.check, link=st.link)
+
+
 def _export(ctx, **opts):
-    report = UsdSceneExporter(UsdSceneExporter.Options(usd_name="scene.usda", **opts)).export(ctx)
+    report = UsdSceneExporter(UsdSceneExporter.Options(usd_name="scene.usda", **opts)).run(_inputs(ctx), ctx)
     return report, Usd.Stage.Open(str(ctx.out_dir / "scene" / "scene.usda"))
 
 
@@ -294,9 +301,9 @@ def test_png_and_glb(ctx):
 
 
 def test_output_is_byte_identical_for_the_same_input(ctx, tmp_path):
-    UsdSceneExporter(UsdSceneExporter.Options()).export(ctx)
+    UsdSceneExporter(UsdSceneExporter.Options()).run(_inputs(ctx), ctx)
     first = {p.name: p.read_bytes() for p in (ctx.out_dir / "scene").iterdir()}
-    UsdSceneExporter(UsdSceneExporter.Options()).export(ctx)
+    UsdSceneExporter(UsdSceneExporter.Options()).run(_inputs(ctx), ctx)
     second = {p.name: p.read_bytes() for p in (ctx.out_dir / "scene").iterdir()}
     assert set(first) == {"scene.usdc", "scene.glb", "preview.png"} and first == second
 

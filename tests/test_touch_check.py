@@ -10,7 +10,7 @@ from olp_core.domain.block import Block, BlockGeometry, Mesh
 from olp_core.domain.seam import TeachingPoint
 from olp_core.geometry.raycast import BlockRays
 from olp_core.geometry.rotations import matrix_from_torch, rpy_deg_from_matrix
-from olp_core.planning import PlanOptions, plan_programs
+from olp_core.plan import PlanOptions, plan_programs
 from olp_core.touch_check import search_directions_along_plate_normals, touch_pair_problem
 
 CELL = Cell(robots=[RobotMount(name="R1", model="m")])

@@ -1,31 +1,23 @@
-"""The ``kinematic`` checker: the planned programs simulated on the cell's robots —
-reachability, followable paths, cycle time and joint travel per robot, and collisions.
+"""The ``kinematic`` checker: the plan verified on the cell's robots — reachability,
+followable paths, cycle time and joint travel per robot, and collisions.
 
-Per robot of ``ctx.cell``:
+Per robot of the plan (``inputs.plan``; the check does not plan again):
 
-1. **Program**: :func:`olp_core.planning.plan_programs` turns the seams in sequence order
-   (``ctx.state.sequence``; without one, the seams of each zone in file order) into the
-   neutral program the writers write: home, via points lifted ``clearance_mm`` above the
-   seams and the plates between them, approach, touch sensing, the weld path, retreat, …,
-   home. The plan options are the job's (``ctx.plan_options`` when the runner provides
-   them, else the defaults of :class:`~olp_core.planning.PlanOptions`); the block is
-   passed so the via points clear the plates.
-2. **Motion**: :mod:`olp_core.check.program_motion` simulates every step with the shared
-   motion library (5 ms interpolation, trapezoidal profiles within the joint limits); for
-   each seam it chooses one gantry station (the gantry stands still while the arm welds)
-   or, when the arm cannot follow the seam from one station, a gantry tracking the TCP at a
-   fixed heading, and the IK branch and wrist turns at the approach point that carry the
-   whole seam. Touch searches are simulated as linear moves to the nominal contact point.
-3. **Points**: every seam's approach, weld points and retreat count as teaching points;
-   a seam no configuration can weld has its unreachable points reported (seam id, point
-   ``approach``/``start``/``mid1``/``end``/``retreat``, reason
-   ``out_of_reach``/``joint_limit``/``singular``) and its failing Cartesian move as
-   ``path:<from>-<to>``; it is then simulated with joint moves in place of the failing ones.
-4. **Trajectory**: the 16 ms samples, URDF convention, written to
+1. **Motion**: :mod:`olp_core.check.program_motion` simulates every step of the robot's
+   program with the shared motion library (5 ms interpolation, trapezoidal profiles within
+   the joint limits, the plan's :class:`~olp_core.domain.MotionSettings`), each seam from
+   the plan's gantry mode, station and approach configuration. A seam whose planned moves
+   fail (or that the planner could not weld from any configuration) has its unreachable
+   points reported (seam id, point ``approach``/``start``/``mid1``/``end``/``retreat``,
+   reason ``out_of_reach``/``joint_limit``/``singular``) and its failing Cartesian move as
+   ``path:<from>-<to>``; it is then simulated with joint moves in place of the failing
+   ones. Touch searches are simulated as linear moves to the nominal contact point.
+2. **Points**: every seam's approach, weld points and retreat count as teaching points.
+3. **Trajectory**: the 16 ms samples, URDF convention, written to
    ``check/<robot>.trajectory.json`` (or ``.npz`` when long; see :mod:`olp_core.motion.io`)
    and listed in ``CheckReport.files``. ``line`` numbers the motions (1, 2, …); ``segments``
    says which seam and kind each is.
-5. **Collisions** (option ``collision``): :func:`olp_core.check.sweep.sweep_issues` along
+4. **Collisions** (option ``collision``): :func:`olp_core.check.sweep.sweep_issues` along
    each trajectory — every sample is covered: a sample is either tested with python-fcl or
    proven free because no point of the robot can have moved as far as the clearance
    measured at the last test (conservative advancement) — and robot–robot between the
@@ -47,6 +39,7 @@ from olp_core.stages import Checker, CheckReport, Options, PointIssue, RobotChec
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
+    from olp_core.stages import CheckInputs
 
 
 class KinematicChecker(Checker):
@@ -54,46 +47,24 @@ class KinematicChecker(Checker):
     joint travel, collisions."""
 
     class Options(Options):
-        weld_speed_mm_s: float = Field(6.0, gt=0, description="weld speed when a seam has no conditions, mm/s "
-                                       "(used when the job gives no plan options)")
-        accel_mm_s2: float = Field(2000.0, gt=0, description="TCP acceleration of linear moves, mm/s²")
-        path_step_mm: float = Field(2.0, gt=0, description="IK grid spacing along linear/circular moves, mm")
-        singular_below: float = Field(0.01, ge=0, description="singularity measure threshold (docs/robots.md)")
-        gantry_standoff_mm: float = Field(1000.0, description="gantry station: mount behind the TCP, mm")
-        gantry_height_mm: float = Field(1500.0, description="gantry station: mount above the TCP, mm")
-        gantry_stations_mm: list[tuple[float, float]] = Field(
-            default_factory=lambda: [(500.0, 1900.0), (700.0, 1700.0)],
-            description="(standoff, height) of the gantry station tried per seam before the default one, mm: "
-                        "close behind and high above the seam first, so the elbow stays above the plates")
-        gantry_zone_margin_mm: float = Field(450.0, ge=0, description="keep the gantry's X this far inside the "
-                                             "robot's zone (half the bridge/carriage width along X), mm")
-        home_at_end: bool = True
         trajectory: Literal["auto", "json", "npz", "none"] = "auto"
         collision: bool = Field(True, description="check collisions when olp_core.collision is available")
         collision_every: int = Field(8, ge=1, description="with collision_sweep off: check every n-th 16 ms sample")
         collision_sweep: bool = Field(True, description="cover every sample by conservative advancement")
         collision_margin_mm: float = Field(1.0, ge=0, description="clearance kept in reserve by the sweep, mm")
-        plan: dict[str, Any] = Field(default_factory=dict, description="options of the program planner "
-                                     "(olp_core.planning.PlanOptions) when the runner does not pass the job's "
-                                     "'plan' section as ctx.plan_options; must equal the job's 'plan'")
 
-    def check(self, ctx: "StageContext") -> CheckReport:
+    def run(self, inputs: "CheckInputs", ctx: "StageContext") -> CheckReport:
         o = self.options
-        seams = ctx.state.seams
-        if seams is None:
-            from olp_core.errors import UserInputError
-
-            raise UserInputError("the kinematic checker needs classified seams (run the classify stage first)")
-        by_id = seams.by_id()
-        visits = self._visits(ctx, seams)
-        programs = self._programs(ctx, seams, visits)
+        by_id = inputs.seams.by_id()
+        plans = {r.robot: r for r in inputs.plan.robots}
         report = CheckReport(checker="kinematic", robots=[])
         sampled: dict[str, Any] = {}
         labels: dict[str, dict[int, tuple[str | None, str]]] = {}
         contact: dict[str, set[int]] = {}
-        for mount in ctx.cell.robots:
-            rc, traj, lab, cl = self._check_robot(ctx, mount, visits.get(mount.name, []), by_id,
-                                                  programs.get(mount.name))
+        self._moves: dict[str, Any] = {}
+        for i, mount in enumerate(ctx.cell.robots):
+            ctx.progress(f"{mount.name}: motion", i, len(ctx.cell.robots))
+            rc, traj, lab, cl = self._check_robot(ctx, mount, plans.get(mount.name), by_id, inputs.plan.motion)
             report.robots.append(rc)
             if traj is not None:
                 sampled[mount.name] = traj
@@ -108,7 +79,8 @@ class KinematicChecker(Checker):
                     report.files.append(ctx.relative(path))
                     rc.extra["trajectory"] = ctx.relative(path)
         if o.collision and sampled:
-            found = self.collision_issues(ctx, sampled, labels, contact)
+            ctx.progress("collisions")
+            found = self.collision_issues(ctx, inputs.block, sampled, labels, contact)
             if found is None:
                 report.extra["collision"] = "not checked: olp_core.collision is not available"
             else:
@@ -120,41 +92,13 @@ class KinematicChecker(Checker):
                     report.extra["collision_tests"] = self.sweep_stats
         return report
 
-    def _programs(self, ctx: "StageContext", seams, visits) -> dict[str, Any]:
-        """The neutral program of each robot, as the writers get it."""
-        from olp_core.domain import RobotSequence, Sequence
-        from olp_core.planning import PlanOptions, plan_programs
-
-        opts = getattr(ctx, "plan_options", None)
-        if opts is None:
-            from pydantic import ValidationError
-
-            try:
-                opts = PlanOptions(**{"weld_speed_mm_s": self.options.weld_speed_mm_s, **self.options.plan})
-            except ValidationError as exc:
-                from olp_core.errors import UserInputError
-
-                err = exc.errors()[0]
-                raise UserInputError(f"check option plan.{'.'.join(map(str, err['loc']))}: {err['msg']}") from None
-        known = seams.by_id()
-        seq = Sequence(sequencer="check", robots=[
-            RobotSequence(robot=r.name, visits=[v for v in visits.get(r.name, []) if v.seam in known])
-            for r in ctx.cell.robots])
-        plan = plan_programs(seams, seq, ctx.cell, ctx.state.block.name if ctx.state.block else seams.block,
-                             opts, block=ctx.state.block)
-        progs = {p.robot: p for p in plan.programs}
-        if not self.options.home_at_end:
-            for p in progs.values():
-                while p.steps and p.steps[-1].kind in ("home", "move_joint") and p.steps[-1].seam is None:
-                    p.steps.pop()
-        return progs
-
     # ------------------------------------------------------------------ collision hook
-    def collision_issues(self, ctx: "StageContext", trajectories: dict[str, Any],
+    def collision_issues(self, ctx: "StageContext", block, trajectories: dict[str, Any],
                          labels: dict[str, dict[int, tuple[str | None, str]]],
                          contact_lines: dict[str, set[int]] | None = None) -> dict[str, list[PointIssue]] | None:
         """Collisions along the simulated trajectories, per robot; None when the
-        collision package is missing. ``trajectories`` maps robot name →
+        collision package is missing. ``block`` is the block (its plates in {O}, placed by
+        the cell's placement); ``trajectories`` maps robot name →
         :class:`~olp_core.motion.io.SampledTrajectory`; ``labels`` robot → line → (seam,
         motion); ``contact_lines`` robot → the lines where the torch-tip allowance holds."""
         try:
@@ -163,7 +107,7 @@ class KinematicChecker(Checker):
             return None
         from olp_core.check.program_motion import CONTACT_KINDS
 
-        world = CollisionWorld.from_context(ctx)
+        world = CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model)
         o = self.options
         out: dict[str, list[PointIssue]] = {}
         contact_lines = contact_lines or {n: {ln for ln, (_, k) in labels.get(n, {}).items() if k in CONTACT_KINDS}
@@ -200,45 +144,21 @@ class KinematicChecker(Checker):
         return out
 
     # ------------------------------------------------------------------ helpers
-    def _visits(self, ctx: "StageContext", seams) -> dict[str, list]:
-        from olp_core.domain import SeamVisit
-
-        seq = ctx.state.sequence
-        if seq is not None:
-            return {r.robot: list(r.visits) for r in seq.robots}
-        from olp_core.sequencing.zones import seams_by_robot
-
-        ctx.warn("kinematic check without a sequence: seams checked by zone in file order")
-        return {name: [SeamVisit(seam=s.id) for s in ss] for name, ss in seams_by_robot(seams.seams, ctx.cell).items()}
-
-    def _check_robot(self, ctx: "StageContext", mount, visits, by_id, program=None):
+    def _check_robot(self, ctx: "StageContext", mount, robot_plan, by_id, motion):
         import numpy as np
 
-        from olp_core.check.program_motion import ProgramSimulator, pose_of_point, record_program
-        from olp_core.kinematics.solver import RobotSolver
-        from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder
+        from olp_core.check.program_motion import pose_of_point, program_simulator, record_program
+        from olp_core.motion.planner import TrajectoryRecorder
 
-        o = self.options
         model = ctx.robot_model(mount.model)
-        solver = RobotSolver(model, mount, ctx.cell, o.singular_below,
-                             {"standoff_mm": o.gantry_standoff_mm, "height_mm": o.gantry_height_mm,
-                              "zone_margin_mm": o.gantry_zone_margin_mm})
-        kin = solver.kin
-        vmax = kin.vmax.copy()
-        if solver.gantry is not None and ctx.cell.gantry is not None:
-            vmax[:3] = ctx.cell.gantry.speed_mm_s  # the cell's travel speed of the linear axes
-        planner = MotionPlanner(solver, vmax=vmax, accel_mm_s2=o.accel_mm_s2, path_step_mm=o.path_step_mm,
-                                exact=False)
+        sim = program_simulator(model, mount, ctx.cell, motion, by_id)
+        solver, kin = sim.solver, sim.solver.kin
         rc = RobotCheck(robot=mount.name)
         home = solver.home()
         rec = TrajectoryRecorder(home)
-        for visit in visits:
-            if visit.seam not in by_id:
-                rc.unreachable.append(PointIssue(seam=visit.seam, reason="unknown_seam",
-                                                 detail="the sequence names a seam the classifier did not produce"))
-        sim = ProgramSimulator(solver, planner, by_id, stations_mm=o.gantry_stations_mm)
-        if program is not None:
-            out = record_program(sim, program, home, rec)
+        if robot_plan is not None:
+            choices = {s.seam: s for s in robot_plan.seams}
+            out = record_program(sim, robot_plan.program, home, rec, choices=choices or None)
         else:
             out = {"labels": {}, "seams": [], "contact_lines": set(), "weld_s": 0.0, "slowdowns": []}
         modes: dict[str, int] = {}
@@ -274,7 +194,8 @@ class KinematicChecker(Checker):
         rc.joint_travel_deg = round(float(travel[rev].sum()), 3)
         rc.extra.update({
             "model": mount.model,
-            "seams": len(visits), "seams_simulated": simulated, "seams_skipped": skipped,
+            "seams": len(robot_plan.seams) if robot_plan is not None else 0,
+            "seams_simulated": simulated, "seams_skipped": skipped,
             "gantry_modes": dict(sorted(modes.items())),
             "weld_time_s": round(out["weld_s"], 3),
             "joint_travel_per_joint": {n: round(float(t), 3) for n, t in zip(model.joint_names, travel)},
@@ -284,7 +205,6 @@ class KinematicChecker(Checker):
         })
         if kin.prismatic.any():
             rc.extra["gantry_travel_mm"] = round(float(travel[kin.prismatic].sum()), 3)
-        self._moves = getattr(self, "_moves", {})
         self._moves[mount.name] = out.get("moves", {})
         return rc, traj, out["labels"], out["contact_lines"]
 

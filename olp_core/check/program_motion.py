@@ -1,6 +1,6 @@
 """Simulating a planned :class:`~olp_core.domain.NeutralProgram` on one robot.
 
-The checker runs the programs the writers write (:func:`olp_core.planning.plan_programs`):
+The checker runs the programs the writers write (:func:`olp_core.plan.steps.plan_programs`):
 home, via points, approach, touch sensing, the weld path, retreat, via points, home.
 Each step becomes a move of :class:`~olp_core.motion.planner.MotionPlanner`:
 
@@ -54,7 +54,7 @@ from olp_core.errors import UnreachableError
 from olp_core.kinematics.poses import pose_from_xyzwpr
 
 if TYPE_CHECKING:
-    from olp_core.domain import NeutralProgram, Seam, Step
+    from olp_core.domain import MotionSettings, NeutralProgram, Seam, SeamPlan, Step
     from olp_core.kinematics.solver import RobotSolver
     from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder
 
@@ -90,6 +90,11 @@ class SeamResult:
     q_approach: np.ndarray
     issues: list[tuple[str, UnreachableError]] = field(default_factory=list)
     candidates_tried: int = 0
+    gantry: dict = field(default_factory=dict)
+    """The mode's gantry values: ``{"station": (4,)}`` (hold), ``{"heading_deg": h}``
+    (track), ``{}`` (floor)."""
+    rule: tuple[float, float] | None = None
+    """(standoff, height) mm of the station rule the seam was planned with (gantry robots)."""
 
 
 def blocks_of_program(program: "NeutralProgram") -> list[tuple[str, Any]]:
@@ -250,9 +255,17 @@ class ProgramSimulator:
             done += 1
         return out, done, None
 
-    def plan_seam(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray) -> SeamResult:
+    def plan_seam(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray,
+                  choice: "SeamPlan | None" = None) -> SeamResult:
         """Choose the gantry mode and the approach configuration for one seam block
-        (``steps[0]`` is the ``move_joint`` to the approach) and plan its moves."""
+        (``steps[0]`` is the ``move_joint`` to the approach) and plan its moves.
+
+        With ``choice`` (a :class:`~olp_core.domain.SeamPlan` of the plan stage) of mode
+        ``hold``/``track``/``floor`` nothing is chosen: the seam's moves are planned from
+        the chosen station rule, gantry values and approach configuration; when they fail
+        the seam is reported as no candidate could weld it (a plan that does not verify)."""
+        if choice is not None and choice.mode in ("hold", "track", "floor"):
+            return self._replay(seam_id, steps, program, q_ref, choice)
         app = program.point(steps[0].point)
         t_app = pose_of_point(app)
         best: tuple[int, UnreachableError, str, np.ndarray] | None = None
@@ -275,6 +288,29 @@ class ProgramSimulator:
                 self.solver.gantry = self.base_rule
         return self._fallback(seam_id, steps, program, q_ref, best, tried)
 
+    def _replay(self, seam_id, steps, program, q_ref, choice: "SeamPlan") -> SeamResult:
+        """The seam's moves from the plan's choice (see :meth:`plan_seam`)."""
+        from dataclasses import replace
+
+        gantry: dict = {}
+        if choice.station is not None:
+            st = choice.station
+            gantry = {"station": np.array([st.x_mm, st.y_mm, st.z_mm, st.heading_deg], float)}
+        elif choice.heading_deg is not None:
+            gantry = {"heading_deg": float(choice.heading_deg)}
+        q0 = np.asarray(choice.approach_joints, float)
+        try:
+            if choice.rule is not None and self.base_rule is not None:
+                self.solver.gantry = replace(self.base_rule, standoff_mm=choice.rule.standoff_mm,
+                                             height_mm=choice.rule.height_mm)
+            motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
+        finally:
+            if self.base_rule is not None:
+                self.solver.gantry = self.base_rule
+        if err is None:
+            return SeamResult(seam_id, motions, choice.mode, q0)
+        return self._fallback(seam_id, steps, program, q_ref, (done, err, choice.mode, q0), 0)
+
     def _try_mode(self, seam_id, steps, program, q_ref, t_app, mode, gantry, pts, poses, names, best, tried):
         """Try one gantry mode: every point solvable, then the approach candidates in turn."""
         # every teaching point must have a solution with this gantry mode at all
@@ -291,7 +327,10 @@ class ProgramSimulator:
             tried += 1
             motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
             if err is None:
-                return SeamResult(seam_id, motions, mode, q0, candidates_tried=tried), best, tried
+                g = self.solver.gantry
+                rule = None if g is None else (float(g.standoff_mm), float(g.height_mm))
+                return SeamResult(seam_id, motions, mode, q0, candidates_tried=tried, gantry=dict(gantry),
+                                  rule=rule), best, tried
             if best is None or done > best[0]:
                 best = (done, err, mode, q0)
         return None, best, tried
@@ -405,8 +444,10 @@ def _entry_pose(steps, program) -> np.ndarray:
 
 
 def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.ndarray,
-                   recorder: "TrajectoryRecorder") -> dict[str, Any]:
-    """Simulate ``program`` from ``home`` into ``recorder``.
+                   recorder: "TrajectoryRecorder", choices: "dict[str, SeamPlan] | None" = None) -> dict[str, Any]:
+    """Simulate ``program`` from ``home`` into ``recorder``; with ``choices`` (seam id →
+    the plan's :class:`~olp_core.domain.SeamPlan`) each seam is carried out as planned
+    (:meth:`ProgramSimulator.plan_seam`) instead of chosen again.
 
     Returns ``{"labels": {line: (seam, label)}, "seams": [SeamResult], "contact_lines":
     set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...]}``.
@@ -443,7 +484,7 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             plan = None
             if nxt is not None and nxt[0] == "seam":
                 sid, steps = nxt[1]
-                plan = sim.plan_seam(sid, steps, program, q)
+                plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
                 results.append(plan)
                 nxt_steps = steps
             for vi, st in enumerate(val):
@@ -479,7 +520,7 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             continue
         if kind == "seam":  # a seam without via points before it (not produced by the planner)
             sid, steps = val
-            plan = sim.plan_seam(sid, steps, program, q)
+            plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
             results.append(plan)
             add(pl.joint(q, plan.q_approach, steps[0].speed_pct or 100.0), "travel", sid)
             for m in plan.motions:
@@ -511,3 +552,34 @@ def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0
         local = np.clip(ticks[idx] - t0[ln], 0.0, mv.duration_s)
         out[idx] = mv.poses_at_s(mv.s_at(local)) if mv.duration_s > 0 else mv.poses_at_s(np.ones(len(idx)))
     return out
+
+
+def program_simulator(model, mount, cell, motion: "MotionSettings", seams: dict[str, "Seam"]) -> ProgramSimulator:
+    """The simulator of one robot's programs: its :class:`RobotSolver` (IK, gantry station
+    rule with ``motion``'s standoff, height and zone margin), a
+    :class:`~olp_core.motion.planner.MotionPlanner` (joint speeds of ``model``, the gantry's
+    linear axes at the cell's travel speed, ``motion.accel_mm_s2``, ``motion.path_step_mm``)
+    and the station rules ``motion.gantry_stations_mm`` tried per seam.
+
+    ``model`` is the robot's :class:`~olp_core.robots.RobotModel`, ``mount`` its
+    :class:`~olp_core.domain.RobotMount` in ``cell``, ``seams`` seam id → Seam."""
+    from olp_core.kinematics.solver import RobotSolver
+    from olp_core.motion.planner import MotionPlanner
+
+    solver = RobotSolver(model, mount, cell, motion.singular_below,
+                         {"standoff_mm": motion.gantry_standoff_mm, "height_mm": motion.gantry_height_mm,
+                          "zone_margin_mm": motion.gantry_zone_margin_mm})
+    vmax = solver.kin.vmax.copy()
+    if solver.gantry is not None and cell.gantry is not None:
+        vmax[:3] = cell.gantry.speed_mm_s  # the cell's travel speed of the linear axes
+    planner = MotionPlanner(solver, vmax=vmax, accel_mm_s2=motion.accel_mm_s2, path_step_mm=motion.path_step_mm,
+                            exact=False)
+    return ProgramSimulator(solver, planner, seams, stations_mm=motion.gantry_stations_mm)
+
+
+def without_final_home(program: "NeutralProgram") -> "NeutralProgram":
+    """``program`` without its closing travel (the trailing via and home moves)."""
+    steps = list(program.steps)
+    while steps and steps[-1].kind in ("home", "move_joint") and steps[-1].seam is None:
+        steps.pop()
+    return program.model_copy(update={"steps": steps})

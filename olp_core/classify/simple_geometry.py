@@ -23,8 +23,9 @@ from pydantic import Field, model_validator
 from olp_core.stages import GeometryClassifier, Options
 
 if TYPE_CHECKING:
+    from olp_core.stages import ClassifyInputs
     from olp_core.context import StageContext
-    from olp_core.domain import Block, SeamSet
+    from olp_core.domain import SeamSet
 
 CASE3_NOTE = "case 3: indeterminate, not weldable by the robot"
 """The note a case-3 seam carries; the writer skips such seams with a warning."""
@@ -109,13 +110,13 @@ class SimpleGeometryClassifier(GeometryClassifier):
 
     Options = SimpleGeometryOptions
 
-    def classify(self, block: "Block", ctx: "StageContext") -> "SeamSet":
+    def run(self, inputs: "ClassifyInputs", ctx: "StageContext") -> "SeamSet":
         """One seam per weld, in file order.
 
         Parameters
         ----------
-        block : olp_core.domain.Block
-            Welds in {O}, mm.
+        inputs : olp_core.stages.ClassifyInputs
+            ``inputs.block``: welds in {O}, mm.
         ctx : olp_core.context.StageContext
             ``ctx.cell.placement`` gives ``^W T_O`` (eq. 13).
 
@@ -132,4 +133,4 @@ class SimpleGeometryClassifier(GeometryClassifier):
         """
         from olp_core.classify._build import seams_from_block
 
-        return seams_from_block(block, ctx.cell.placement, self.options, classifier="simple-geometry")
+        return seams_from_block(inputs.block, ctx.cell.placement, self.options, classifier="simple-geometry")

@@ -54,7 +54,6 @@ from olp_core.collision.shapes import fcl_bvh_from_mesh, fcl_geometry_from_coal,
 from olp_core.stages import PointIssue
 
 if TYPE_CHECKING:
-    from olp_core.context import StageContext
     from olp_core.domain.block import Block
     from olp_core.domain.cell import Placement
 
@@ -190,15 +189,15 @@ class CollisionWorld:
     # ------------------------------------------------------------------ construction
 
     @classmethod
-    def from_context(cls, ctx: "StageContext", options: CollisionOptions | None = None) -> "CollisionWorld":
-        """The world of a run: ``ctx.state.block``, ``ctx.cell`` robots (models from
-        ``ctx.robot_model``) and ``ctx.cell.placement``."""
+    def for_cell(cls, block, cell, robot_model, options: CollisionOptions | None = None) -> "CollisionWorld":
+        """The world of a run: ``block`` (plates in {O}) at ``cell.placement`` and the
+        cell's robots, their models from ``robot_model(name)`` (e.g. ``ctx.robot_model``)."""
         opts = options or CollisionOptions()
-        robots = [robot_instance_from_model(m.name, ctx.robot_model(m.model), world_from_mount(m),
+        robots = [robot_instance_from_model(m.name, robot_model(m.model), world_from_mount(m),
                                             torch_radius_mm=opts.torch_radius_mm, tip_radius_mm=opts.tip_radius_mm,
                                             tip_length_mm=opts.tip_length_mm, nozzle_radius_mm=opts.nozzle_radius_mm,
-                                            nozzle_length_mm=opts.nozzle_length_mm) for m in ctx.cell.robots]
-        return cls(ctx.state.block, robots, ctx.cell.placement, opts)
+                                            nozzle_length_mm=opts.nozzle_length_mm) for m in cell.robots]
+        return cls(block, robots, cell.placement, opts)
 
     def _robot_geoms(self, inst: RobotInstance) -> _RobotGeoms:
         import fcl

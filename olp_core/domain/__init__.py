@@ -7,6 +7,8 @@ saved as JSON and loaded back (``olp run --from STAGE``).
 
 from olp_core.domain.block import Block, BlockGeometry, Joint, Mesh, Part, Segment, Weld, WeldingConditions
 from olp_core.domain.cell import Cell, Gantry, Placement, RobotMount, Zone
+from olp_core.domain.plan import (GantryStation, MotionSettings, Plan, RobotPlan, SeamPlan, SkippedSeam,
+                                  StationRule)
 from olp_core.domain.program import NeutralProgram, ProgramPoint, ProgramSet, Step, WrittenProgram
 from olp_core.domain.seam import GeometryClass, Seam, SeamSet, TeachingPoint
 from olp_core.domain.sequence import RobotSequence, SeamVisit, Sequence
@@ -16,21 +18,28 @@ __all__ = [
     "BlockGeometry",
     "Cell",
     "Gantry",
+    "GantryStation",
     "GeometryClass",
     "Joint",
     "Mesh",
+    "MotionSettings",
     "NeutralProgram",
     "Part",
     "Placement",
+    "Plan",
     "ProgramPoint",
     "ProgramSet",
     "RobotMount",
+    "RobotPlan",
     "RobotSequence",
     "Seam",
+    "SeamPlan",
     "SeamSet",
     "SeamVisit",
     "Segment",
     "Sequence",
+    "SkippedSeam",
+    "StationRule",
     "Step",
     "TeachingPoint",
     "Weld",

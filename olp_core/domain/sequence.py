@@ -31,8 +31,11 @@ class Sequence(BaseModel):
     """The sequencer's artifact.
 
     ``cost`` is in the unit of ``metric`` (mm for ``euclidean``, degrees for joint
-    metrics, seconds for ``time``); ``details`` carries sequencer-specific data
-    (convergence history, optimality proof, ...).
+    metrics, seconds for ``time``); ``optimal`` is True when an exact solver proved the
+    order optimal, False when it is a heuristic's, None when the sequencer does not say;
+    ``files`` lists the files the sequencer wrote (relative to the output folder);
+    ``details`` carries sequencer-specific data that only the sequencer itself reads
+    (its report sections).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -41,6 +44,8 @@ class Sequence(BaseModel):
     metric: str = "euclidean"
     cost: float = 0.0
     robots: list[RobotSequence]
+    optimal: bool | None = None
+    files: list[str] = Field(default_factory=list)
     details: dict[str, Any] = Field(default_factory=dict)
 
     def for_robot(self, name: str) -> RobotSequence:

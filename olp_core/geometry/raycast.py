@@ -1,7 +1,7 @@
 """Rays against a block's triangles: the first plate a touch search meets.
 
 Shared by the planner (which checks that a planned touch search meets the plates it is
-meant for, :mod:`olp_core.planning`) and the controller emulators (which find the
+meant for, :mod:`olp_core.plan.touch_pairs`) and the controller emulators (which find the
 contact on the "real", deviated block). Ray–triangle tests are trimesh's
 (:func:`trimesh.ray.ray_triangle.ray_triangle_id`); its broad phase normally needs the
 optional ``rtree`` package, and :class:`TriangleBoundsIndex` stands in for it with numpy.

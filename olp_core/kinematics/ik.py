@@ -175,7 +175,7 @@ def dls_ik(kin: Kinematics, t_base_tcp_mm, q_start_ctrl, *, tol_mm: float = 1e-6
             qd = np.zeros(kin.n)
             qd[:] = q[kin.q_index] / kin.scale
             return kin.to_controller(qd)
-        j = pin.computeFrameJacobian(kin.model, data, q, kin.tcp_frame, pin.LOCAL)
+        j = np.asarray(pin.computeFrameJacobian(kin.model, data, q, kin.tcp_frame, pin.LOCAL)).reshape(6, -1)
         jl = pin.Jlog6(cur.actInv(tgt_root))
         ja = -(jl @ j)[:, vidx]
         dq = -ja.T @ np.linalg.solve(ja @ ja.T + damping * np.eye(6), err)

@@ -65,15 +65,17 @@ def _visits(sequence) -> dict[str, tuple[str, int, bool]]:
     return out
 
 
-def export_scene(ctx, options) -> SceneReport:
-    """Write the USD scene, the GLB and the PNG for the run in ``ctx``.
+def export_scene(inputs, ctx, options) -> SceneReport:
+    """Write the USD scene, the GLB and the PNG of a run.
 
     Parameters
     ----------
+    inputs : SceneInputs
+        ``block`` (plates, mm in {O}), ``seams`` (teaching points, mm in {W}),
+        ``sequence`` (robot and order per seam), ``link``/``check`` (the trajectories, see
+        :mod:`olp_core.scene.inputs`).
     ctx : StageContext
-        ``ctx.state.block`` (plates, mm in {O}), ``ctx.state.seams`` (teaching points,
-        mm in {W}), ``ctx.state.sequence`` (robot and order per seam), the trajectories
-        (see :mod:`olp_core.scene.inputs`), ``ctx.cell`` (robots, placement).
+        ``ctx.cell`` (robots, placement), the output folder.
     options : UsdSceneExporter.Options
 
     Returns
@@ -82,13 +84,13 @@ def export_scene(ctx, options) -> SceneReport:
         Files relative to the output folder; ``extra`` holds per-robot sample counts,
         trajectory sources, the end time code and the duration (s).
     """
-    block, seams = ctx.state.block, ctx.state.seams
+    block, seams = inputs.block, inputs.seams
     w_from_o = world_from_object(ctx.cell.placement)
     instances = [robot_instance_from_model(m.name, ctx.robot_model(m.model), world_from_mount(m),
                                            torch_radius_mm=options.torch_radius_mm,
                                            tip_radius_mm=options.tip_radius_mm,
                                            tip_length_mm=options.tip_length_mm) for m in ctx.cell.robots]
-    trajs = trajectories_for_scene(ctx)
+    trajs = trajectories_for_scene(ctx, inputs.link, inputs.check)
     motion = {}
     end_code = 0.0
     for inst in instances:
@@ -127,7 +129,7 @@ def export_scene(ctx, options) -> SceneReport:
                                 "olp off-line programming scene: block, seams, teaching points and robot motion; "
                                 "one time code per 16 ms sample")
     usd_stage.add_block(stage, block, w_from_o, usd_stage.Names())
-    seam_prims = usd_stage.add_seams(stage, seams, _visits(ctx.state.sequence), options.seam_width_mm,
+    seam_prims = usd_stage.add_seams(stage, seams, _visits(inputs.sequence), options.seam_width_mm,
                                      seam_polyline_m, usd_stage.Names())
     n_tp = usd_stage.add_teach_points(stage, seams, seam_prims, options.axis_mm)
     usd_stage.UsdGeom.Scope.Define(stage, "/World/Cell")

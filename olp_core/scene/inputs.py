@@ -2,9 +2,9 @@
 
 Rule: the controller link's executed trace wins over the checker's simulation.
 
-1. ``ctx.state.link`` (a :class:`~olp_core.stages.LinkReport`): the ``RobotRun`` of the
+1. the link stage's artifact (a :class:`~olp_core.stages.LinkReport`): the ``RobotRun`` of the
    robot with a ``trace_file`` that exists;
-2. else ``ctx.state.check`` (a :class:`~olp_core.stages.CheckReport`): the first file of
+2. else the check stage's artifact (a :class:`~olp_core.stages.CheckReport`): the first file of
    ``files`` that holds a :class:`~olp_core.motion.trajectory.Trajectory` whose ``robot``
    is this robot;
 3. else none: the robot stands still at its home configuration.
@@ -85,18 +85,18 @@ def _robot_of(path: Path) -> str | None:
     return robot if isinstance(robot, str) else None
 
 
-def trajectories_for_scene(ctx: "StageContext") -> dict[str, tuple["Trajectory", str]]:
+def trajectories_for_scene(ctx: "StageContext", link=None, check=None) -> dict[str, tuple["Trajectory", str]]:
     """Robot name → (its trajectory, where it came from: ``link`` or ``check``), for the
-    robots of ``ctx.cell`` that have one (see the module docstring for the rule)."""
+    robots of ``ctx.cell`` that have one (see the module docstring for the rule):
+    ``link`` is the link stage's :class:`~olp_core.stages.LinkReport` and ``check`` the
+    check stage's :class:`~olp_core.stages.CheckReport`, each None when the job has none."""
     wanted = {r.name for r in ctx.cell.robots}
     out: dict[str, tuple["Trajectory", str]] = {}
-    link = ctx.state.link
     for run in (getattr(link, "robots", None) or []):
         if run.robot in wanted and run.robot not in out and run.trace_file:
             path = _resolve(ctx, run.trace_file)
             if path.is_file():
                 out[run.robot] = (trajectory_from_file(path), "link")
-    check = ctx.state.check
     for name in (getattr(check, "files", None) or []):
         path = _resolve(ctx, name)
         robot = _robot_of(path) if path.is_file() else None

@@ -14,6 +14,7 @@ from pydantic import Field, field_validator
 from olp_core.stages import Options, SceneExporter, SceneReport
 
 if TYPE_CHECKING:
+    from olp_core.stages import SceneInputs
     from olp_core.context import StageContext
 
 
@@ -53,8 +54,8 @@ class UsdSceneExporter(SceneExporter):
                 raise ValueError("usd_name must be a plain file name ending in .usda, .usdc or .usd")
             return v
 
-    def export(self, ctx: "StageContext") -> SceneReport:
+    def run(self, inputs: "SceneInputs", ctx: "StageContext") -> SceneReport:
         """Write the scene files through ``ctx.output_path("scene", ...)``; return them."""
         from olp_core.scene.build import export_scene
 
-        return export_scene(ctx, self.options)
+        return export_scene(inputs, ctx, self.options)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from olp_core.domain import RobotSequence, SeamSet, SeamVisit, Sequence
+from olp_core.domain import RobotSequence, SeamVisit, Sequence
 from olp_core.sequencing.costs import travel_mm, weld_mm
 from olp_core.sequencing.zones import seams_by_robot
-from olp_core.stages import Sequencer
+from olp_core.stages import Sequencer, SequenceInputs
 
 
 class AsReadSequencer(Sequencer):
@@ -15,7 +15,8 @@ class AsReadSequencer(Sequencer):
     within a robot is still the file's.
     """
 
-    def sequence(self, seams: SeamSet, ctx) -> Sequence:
+    def run(self, inputs: SequenceInputs, ctx) -> Sequence:
+        seams = inputs.seams
         by_id = seams.by_id()
         robots = []
         total = 0.0

@@ -158,11 +158,12 @@ CONTROLLER_SINGULAR_FRACTION = 0.5
 """The controller's singularity stop, as a fraction of the checker's ``singular_below``."""
 
 def checker_options() -> Any:
-    """The kinematic checker's default options: the gantry station rules and thresholds
-    the controller plans each seam with (the same choices as the ``check`` stage)."""
-    from olp_core.check.kinematic import KinematicChecker
+    """The core's default motion settings (:class:`olp_core.domain.MotionSettings`): the
+    gantry station rules and thresholds the controller plans each seam with (the plan
+    stage's defaults)."""
+    from olp_core.domain import MotionSettings
 
-    return KinematicChecker.Options()
+    return MotionSettings()
 
 
 class ControllerKinematics:

@@ -10,7 +10,7 @@ JSON to ``link/<robot>.trace.json``; its duration is the robot's ``cycle_time_s`
 Without ``host``/``port`` in the options the stage starts an emulator itself on a free
 loopback port (a background thread with its own event loop), with the job's cell, and
 stops it afterwards, so a job always ends with a real execution over sockets. Before
-the programs, the block geometry (``ctx.state.block``, {O}, mm) and the cell's placement
+the programs, the block geometry (``inputs.block``, {O}, mm) and the cell's placement
 are sent in a ``block`` transfer, so touch sensing finds the plates; ``deviation``
 injects a real block offset (emulator only).
 
@@ -27,8 +27,10 @@ from pydantic import Field
 from olp_core.stages import ControllerLink, Options
 
 if TYPE_CHECKING:
+    from olp_core.sections import ReportSection
+    from olp_core.stages import LinkInputs
     from olp_core.context import StageContext
-    from olp_core.domain import ProgramSet, WrittenProgram
+    from olp_core.domain import WrittenProgram
     from olp_core.stages import LinkReport, RobotRun
 
 
@@ -51,12 +53,13 @@ class DsmeControllerLink(ControllerLink):
             "report", description="embedded emulator: a collision stops the program, is reported, or is not checked")
         prefer_job_program: bool = Field(True, description="send the job program (ARCON with values) when written")
 
-    def send(self, programs: "ProgramSet", ctx: "StageContext") -> "LinkReport":
+    def run(self, inputs: "LinkInputs", ctx: "StageContext") -> "LinkReport":
         from olp_core.errors import ControllerError, UserInputError
         from olp_core.stages import LinkReport
         from olp_dsme_controller.client import DEFAULT_PORT, DsmeClient
 
         o = self.options
+        programs = inputs.programs
         if not programs.written:
             return LinkReport(link="dsme", endpoint="", robots=[])
         parts_by_robot = {w.robot: (w, program_parts_from_files(w, ctx, prefer_job=o.prefer_job_program))
@@ -78,7 +81,7 @@ class DsmeControllerLink(ControllerLink):
         try:
             with DsmeClient(host, port, timeout_s=o.timeout_s, connect_attempts=o.connect_attempts,
                             backoff_s=o.backoff_s) as client:
-                block_info = self._send_block(client, ctx)
+                block_info = self._send_block(client, ctx, inputs.block)
                 runs = self._run_all(client, parts_by_robot, ctx)
         except ControllerError:
             raise
@@ -91,6 +94,12 @@ class DsmeControllerLink(ControllerLink):
         if o.deviation is not None:
             extra["injected_deviation"] = dict(zip(("x_mm", "y_mm", "z_mm", "rz_deg"), o.deviation))
         return LinkReport(link="dsme", endpoint=endpoint, robots=runs, extra=extra)
+
+    def report_sections(self, artifact: "LinkReport") -> list["ReportSection"]:
+        from olp_dsme_controller.link_report import controller_section
+
+        section = controller_section(artifact)
+        return [section] if section is not None else []
 
     # ------------------------------------------------------------------------------
     def _start_emulator(self, ctx: "StageContext") -> Any:
@@ -105,11 +114,10 @@ class DsmeControllerLink(ControllerLink):
         return BackgroundEmulator(list(ctx.cell.robots), gantry=ctx.cell.gantry, speed=o.speed,
                                   controller_factory=factory).start()
 
-    def _send_block(self, client: Any, ctx: "StageContext") -> dict[str, Any] | None:
+    def _send_block(self, client: Any, ctx: "StageContext", block) -> dict[str, Any] | None:
         from olp_dsme_controller.touch import Deviation, block_json
 
         o = self.options
-        block = ctx.state.block
         if not o.send_block or block is None or not block.geometry.meshes:
             if o.deviation is not None:
                 ctx.warn("link: a deviation was given but no block geometry was sent")

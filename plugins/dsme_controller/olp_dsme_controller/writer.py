@@ -26,6 +26,7 @@ from pydantic import Field
 from olp_core.stages import Options, ProgramWriter
 
 if TYPE_CHECKING:
+    from olp_core.stages import WriteInputs
     from olp_core.context import StageContext
     from olp_core.domain import NeutralProgram, ProgramSet, Seam, SeamSet, Step, WeldingConditions
     from olp_dsme_controller.conditions import ConditionDatabase
@@ -47,7 +48,7 @@ class DsmeProgramWriter(ProgramWriter):
             0.4, gt=0, le=1.0, description="leg length = this x plate thickness when a seam has no leg, mm/mm")
         home_flag: int = Field(1, ge=1, le=9, description="home position number of RHOME (HF=)")
 
-    def write(self, programs: list["NeutralProgram"], ctx: "StageContext") -> "ProgramSet":
+    def run(self, inputs: "WriteInputs", ctx: "StageContext") -> "ProgramSet":
         from olp_core.domain import ProgramSet, WrittenProgram
         from olp_core.errors import UserInputError
         from olp_core.naming import safe_filename
@@ -60,6 +61,7 @@ class DsmeProgramWriter(ProgramWriter):
         db = create_condition_database(ctx.output_path(folder, "conditions.sqlite"), csv_path)
         written = []
         names: dict[str, str] = {}
+        programs = inputs.plan.programs
         try:
             for prog in programs:
                 name = safe_filename(prog.name)
@@ -67,7 +69,7 @@ class DsmeProgramWriter(ProgramWriter):
                     raise UserInputError(f"programs {names[name]!r} and {prog.name!r} "
                                          f"would both be written as {name!r}")
                 names[name] = prog.name
-                standard, job = programs_from_neutral(prog, name, ctx, db, o)
+                standard, job = programs_from_neutral(prog, name, ctx, db, o, inputs.seams)
                 files = []
                 for ext, text in standard_program_texts(standard).items():
                     files.append(self._put(ctx, folder, f"{name}.{ext}", text))
@@ -145,15 +147,15 @@ def _rule_entries(prog: "NeutralProgram", blocks) -> dict:
 
 
 def programs_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", db: "ConditionDatabase",
-                          o) -> tuple["StandardProgram", "JobProgram"]:
-    """The standard program and the job program of one neutral program."""
+                          o, seamset: "SeamSet | None" = None) -> tuple["StandardProgram", "JobProgram"]:
+    """The standard program and the job program of one neutral program; ``seamset``: the
+    classified seams (their welding data)."""
     from olp_core.errors import UserInputError
     from olp_dsme_controller.program import (
         Instruction, JobCondition, JobProgram, JobSeam, PgmFile, RpyEntry, RpyFile, RuleFile, StandardProgram,
         format_speed)
     from olp_dsme_controller.templates import seam_instructions, template_for, template_from_steps
 
-    seamset: "SeamSet | None" = ctx.state.seams
     by_id = seamset.by_id() if seamset is not None else {}
     try:
         gantry = ctx.cell.robot(prog.robot).gantry

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from olp_core.context import StageContext
+from olp_core.testing import link_inputs
 from olp_core.domain import Block, BlockGeometry, Mesh, ProgramSet, WrittenProgram
 from olp_core.domain.cell import Cell, Gantry, Placement, RobotMount, Zone
 from olp_core.errors import ControllerError
@@ -46,11 +47,13 @@ def write_program(folder: Path, name: str, x0: float, *, bad: bool = False) -> l
 
 
 def context(out: Path) -> StageContext:
+    return StageContext(cell=CELL, out_dir=out, plugins=load_plugins())
+
+
+def plate_block() -> Block:
     plate = Mesh(name="base", vertices=[(0, -1000, 0), (6000, -1000, 0), (6000, 1000, 0), (0, 1000, 0)],
                  faces=[(0, 1, 2), (0, 2, 3)])
-    ctx = StageContext(cell=CELL, out_dir=out, plugins=load_plugins())
-    ctx.state.read = Block(name="plate", geometry=BlockGeometry(meshes=[plate]))
-    return ctx
+    return Block(name="plate", geometry=BlockGeometry(meshes=[plate]))
 
 
 def program_set(ctx: StageContext, bad_r2: bool = False) -> ProgramSet:
@@ -65,7 +68,7 @@ def test_link_runs_every_robot_on_an_embedded_emulator_and_writes_traces(tmp_pat
     runs = []
     for k in range(2):
         ctx = context(tmp_path / f"run{k}")
-        report = DsmeControllerLink().send(program_set(ctx), ctx)
+        report = DsmeControllerLink().run(link_inputs(program_set(ctx), plate_block()), ctx)
         runs.append((ctx, report))
     ctx, report = runs[0]
     assert report.link == "dsme" and re.fullmatch(r"127\.0\.0\.1:\d+", report.endpoint)
@@ -86,7 +89,7 @@ def test_link_runs_every_robot_on_an_embedded_emulator_and_writes_traces(tmp_pat
 
 def test_link_reports_a_program_error_with_its_line_and_runs_the_others(tmp_path):
     ctx = context(tmp_path)
-    report = DsmeControllerLink().send(program_set(ctx, bad_r2=True), ctx)
+    report = DsmeControllerLink().run(link_inputs(program_set(ctx, bad_r2=True), plate_block()), ctx)
     r1, r2 = report.robots
     assert r1.executed and not r1.errors
     assert not r2.transferred and not r2.executed and r2.trace_file is None
@@ -106,7 +109,7 @@ def test_link_to_a_controller_that_never_answers_fails_clearly(tmp_path):
                                                          backoff_s=0.05, timeout_s=0.5))
     t0 = time.monotonic()
     with pytest.raises(ControllerError, match=rf"127\.0\.0\.1:{port} never answered \(3 attempts"):
-        link.send(program_set(ctx), ctx)
+        link.run(link_inputs(program_set(ctx), plate_block()), ctx)
     assert time.monotonic() - t0 < 3.0
 
 

@@ -6,7 +6,7 @@ import pytest
 
 from olp_core.domain import RobotSequence, SeamSet, SeamVisit, Sequence, WeldingConditions
 from olp_core.errors import UserInputError
-from olp_core.planning import plan_programs
+from olp_core.plan import plan_programs
 from olp_dsme_controller.templates import seam_instructions, template_for
 
 COND = WeldingConditions(current_a=260.0, voltage_v=29.0, speed_mm_s=6.0, wire_feed_m_min=10.0, weave_mm=0.0)

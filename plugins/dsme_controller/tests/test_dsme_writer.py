@@ -8,9 +8,10 @@ import pytest
 from pydantic import ValidationError
 
 from olp_core.context import StageContext
+from olp_core.testing import write_inputs
 from olp_core.domain import SeamSet, WeldingConditions
 from olp_core.errors import UserInputError
-from olp_core.planning import plan_programs
+from olp_core.plan import plan_programs
 from olp_dsme_controller.program import read_job_program, read_standard_program
 from olp_dsme_controller.writer import DsmeProgramWriter
 
@@ -18,10 +19,9 @@ from olp_dsme_controller.writer import DsmeProgramWriter
 def _run(out, seams, seq, cell, block="B1", job_dir=None, **options):
     out.mkdir(parents=True, exist_ok=True)
     ctx = StageContext(cell=cell, out_dir=out, job_dir=job_dir or out)
-    ctx.state.classify = seams
     programs = plan_programs(seams, seq, cell, block).programs
     writer = DsmeProgramWriter(DsmeProgramWriter.Options(**options))
-    return writer.write(programs, ctx), programs
+    return writer.run(write_inputs(programs, seams), ctx), programs
 
 
 def _tree(root):

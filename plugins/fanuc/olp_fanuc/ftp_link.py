@@ -35,10 +35,10 @@ from pydantic import Field
 from olp_core.stages import ControllerLink, Options
 
 if TYPE_CHECKING:
+    from olp_core.stages import LinkInputs
     import ftplib
 
     from olp_core.context import StageContext
-    from olp_core.domain import ProgramSet
     from olp_core.stages import LinkReport
 
 REFUSAL_HINT = ("the controller refused the program: it is selected, running or paused on the controller "
@@ -204,9 +204,10 @@ class FanucFtpLink(ControllerLink):
                            attempts=o.attempts, backoff_s=o.backoff_s, backoff_max_s=o.backoff_max_s,
                            passive=o.passive)
 
-    def send(self, programs: "ProgramSet", ctx: "StageContext") -> "LinkReport":
+    def run(self, inputs: "LinkInputs", ctx: "StageContext") -> "LinkReport":
         from olp_core.stages import LinkReport, RobotRun
 
+        programs = inputs.programs
         up = self.uploader()
         runs = []
         try:

@@ -33,6 +33,7 @@ from pydantic import Field
 from olp_core.stages import CadReader, Options
 
 if TYPE_CHECKING:
+    from olp_core.stages import ReadInputs
     from olp_core.context import StageContext
     from olp_core.domain import Block
     from olp_core.robots import RobotModel
@@ -168,7 +169,8 @@ class JointsCsvReader(CadReader):
         cols = [c.strip().lower() for c in rows[0].split(",")]
         return "j1" in cols and all(c in LABEL_COLUMNS or _joint_index(c) is not None for c in cols)
 
-    def read(self, path: Path, ctx: "StageContext | None" = None) -> "Block":
+    def run(self, inputs: "ReadInputs", ctx: "StageContext | None" = None) -> "Block":
+        path = inputs.path
         import numpy as np
 
         from olp_core.domain import Block, Joint, Part, Segment, Weld

@@ -31,7 +31,8 @@ from olp_core.stages import Checker, Options
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
-    from olp_core.stages import CheckReport
+    from olp_core.sections import ReportSection
+    from olp_core.stages import CheckInputs, CheckReport
 
 
 class PaperReference(BaseModel):
@@ -74,7 +75,7 @@ class PointCycleChecker(Checker):
         tool_speed_mm_s: float = Field(160.0, gt=0, description="tool speed of the cycle-time estimate (seed 2: 160)")
         reference: PaperReference | None = Field(None, description="published figures to set beside ours")
 
-    def check(self, ctx: "StageContext") -> "CheckReport":
+    def run(self, inputs: "CheckInputs", ctx: "StageContext") -> "CheckReport":
         import json
 
         import numpy as np
@@ -84,9 +85,7 @@ class PointCycleChecker(Checker):
         from olp_core.motion.profiles import move_time_s
         from olp_core.stages import CheckReport, PointIssue, RobotCheck
 
-        seams, seq = ctx.state.seams, ctx.state.sequence
-        if seams is None or seq is None:
-            raise UserInputError("the point-cycle checker needs the classify and sequence stages before it")
+        seams, seq = inputs.seams, inputs.sequence
         by_id = seams.by_id()
         o = self.options
         robots, summary = [], {}
@@ -114,7 +113,7 @@ class PointCycleChecker(Checker):
             joint_s_f = float(move_time_s(qf[:-1], qf[1:], model).sum()) if len(qf) > 1 else 0.0
             extra = {
                 "order": [s.id for s in order],
-                "metric": seq.metric, "sequence_cost": seq.cost, "optimal": bool(seq.details.get("optimal", False)),
+                "metric": seq.metric, "sequence_cost": seq.cost, "optimal": bool(seq.optimal),
                 "ours_l1_deg": ours["l1"], "ours_l2_deg": ours["l2"], "ours_max_deg": ours["max"],
                 "file_order_l1_deg": theirs["l1"], "file_order_l2_deg": theirs["l2"],
                 "file_order_max_deg": theirs["max"],
@@ -139,6 +138,17 @@ class PointCycleChecker(Checker):
         tp.write_text("\n".join(report_table(summary, o.reference)) + "\n", encoding="utf-8")
         return CheckReport(checker="point-cycle", robots=robots, files=[ctx.relative(jp), ctx.relative(tp)],
                            extra=report_extra)
+
+    def report_sections(self, artifact: "CheckReport") -> list["ReportSection"]:
+        """Our order beside the paper's figures (seed 2 Table I), when a reference is given."""
+        from olp_core.sections import ReportSection
+
+        lines = artifact.extra.get("comparison") or []
+        if not lines:
+            return []
+        return [ReportSection(key="point_cycle_paper", title="Against the paper", lines=[str(x) for x in lines],
+                              data={"reference": artifact.extra.get("reference"),
+                                    "robots": artifact.extra.get("robots")})]
 
 
 def comparison_lines(summary: dict, ref: PaperReference) -> list[str]:

@@ -26,8 +26,9 @@ from pydantic import Field
 from olp_core.stages import GeometryClassifier, Options
 
 if TYPE_CHECKING:
+    from olp_core.stages import ClassifyInputs
     from olp_core.context import StageContext
-    from olp_core.domain import Block, SeamSet
+    from olp_core.domain import SeamSet
 
 
 class PointTaskClassifier(GeometryClassifier):
@@ -39,7 +40,8 @@ class PointTaskClassifier(GeometryClassifier):
         approach_mm: float = Field(50.0, gt=0, description="approach point distance back along the tool axis, mm")
         retreat_mm: float = Field(50.0, gt=0, description="retreat point distance back along the tool axis, mm")
 
-    def classify(self, block: "Block", ctx: "StageContext") -> "SeamSet":
+    def run(self, inputs: "ClassifyInputs", ctx: "StageContext") -> "SeamSet":
+        block = inputs.block
         import numpy as np
 
         from olp_core.domain import Seam, SeamSet

@@ -55,6 +55,7 @@ from olp_core.stages import Options, ProgramWriter
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
+    from olp_core.stages import WriteInputs
     from olp_core.domain import NeutralProgram, ProgramSet, Step
     from olp_fanuc.ls_format import LsProgram
 
@@ -129,7 +130,7 @@ class FanucLsWriter(ProgramWriter):
         gantry_height_mm: float | None = Field(
             None, ge=0, description="gantry robots: mount point above the TCP, mm (default: the model's)")
 
-    def write(self, programs: list["NeutralProgram"], ctx: "StageContext") -> "ProgramSet":
+    def run(self, inputs: "WriteInputs", ctx: "StageContext") -> "ProgramSet":
         from olp_core.domain import ProgramSet, WrittenProgram
         from olp_core.errors import UserInputError
         from olp_core.naming import safe_filename
@@ -139,12 +140,14 @@ class FanucLsWriter(ProgramWriter):
         folder = "/".join(safe_filename(p) for p in o.folder.replace("\\", "/").split("/") if p) or "fanuc"
         written = []
         names: dict[str, str] = {}
+        programs = inputs.plan.programs
+        seams = inputs.seams.by_id()
         for prog in programs:
             name = fanuc_program_name(prog.name, o.max_name_length)
             if name in names:
                 raise UserInputError(f"programs {names[name]!r} and {prog.name!r} would both be FANUC program {name}")
             names[name] = prog.name
-            ls = ls_program_from_neutral(prog, name, ctx, o)
+            ls = ls_program_from_neutral(prog, name, ctx, o, seams)
             text = ls_text(ls)
             model = ctx.robot_model(ctx.cell.robot(prog.robot).model)
             self_check(text, f"{name}.LS", model, o.max_name_length, controller_limits(model, ctx.cell))
@@ -257,8 +260,10 @@ def _joint_path_steps(prog: "NeutralProgram", spot_joints: dict[str, list[float]
     return out
 
 
-def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", o) -> "LsProgram":
-    """The :class:`LsProgram` of one neutral program (see the module docstring)."""
+def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", o,
+                            seams: dict | None = None) -> "LsProgram":
+    """The :class:`LsProgram` of one neutral program (see the module docstring); ``seams``:
+    seam id → Seam (the joint configurations of point tasks)."""
     import numpy as np
 
     from olp_core.domain.seam import GeometryClass
@@ -273,7 +278,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     solver = robot_solver(ctx, prog.robot, o)
     gantry = solver.gantry is not None
     kin = solver.kin
-    seams = ctx.state.seams.by_id() if ctx.state.seams is not None else {}
+    seams = seams or {}
     used = [seams[s.seam] for s in prog.steps if s.seam is not None and s.seam in seams]
     spot = o.process == "spot" or (o.process == "auto" and bool(used)
                                    and all(s.geometry_class == GeometryClass.SPOT for s in used))

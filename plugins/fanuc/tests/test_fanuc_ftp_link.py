@@ -9,6 +9,7 @@ import time
 import pytest
 
 from olp_core.context import StageContext
+from olp_core.testing import link_inputs
 from olp_core.domain import Cell, ProgramSet, RobotMount, WrittenProgram
 from olp_core.errors import ControllerError
 from olp_fanuc.ftp_link import FanucFtpLink, FtpUploader
@@ -39,7 +40,7 @@ def test_uploads_into_md(tmp_path, controller_ftp):
     srv = controller_ftp()
     ctx, programs = _ctx(tmp_path, [("R1", "WELD_R1"), ("R2", "WELD_R2")])
     link = FanucFtpLink(FanucFtpLink.Options(port=srv.port, timeout_s=2.0))
-    report = link.send(programs, ctx)
+    report = link.run(link_inputs(programs), ctx)
     assert [r.transferred for r in report.robots] == [True, True]
     assert report.endpoint == f"ftp://127.0.0.1:{srv.port}/md:"
     text = srv.file("WELD_R1.LS").read_text()
@@ -53,17 +54,17 @@ def test_user_and_password_from_the_environment(tmp_path, controller_ftp, monkey
     ctx, programs = _ctx(tmp_path, [("R1", "P1")])
     monkeypatch.setenv("OLP_TEST_FTP_PW", "fanuc")
     link = FanucFtpLink(FanucFtpLink.Options(port=srv.port, user="robot", password_env="OLP_TEST_FTP_PW"))
-    assert link.send(programs, ctx).robots[0].transferred
+    assert link.run(link_inputs(programs), ctx).robots[0].transferred
     bad = FanucFtpLink(FanucFtpLink.Options(port=srv.port, user="robot", password="nope", attempts=1))
     with pytest.raises(ControllerError, match="login refused for user 'robot'.*530"):
-        bad.send(programs, ctx)
+        bad.run(link_inputs(programs), ctx)
 
 
 def test_refusals_55x_are_reported_clearly_and_not_retried(tmp_path, controller_ftp):
     srv = controller_ftp(protected={"LOCKED.LS"}, busy={"RUNNING.LS"})
     ctx, programs = _ctx(tmp_path, [("R1", "LOCKED"), ("R2", "RUNNING"), ("R3", "FREE")])
     link = FanucFtpLink(FanucFtpLink.Options(port=srv.port, attempts=3, backoff_s=0.01))
-    report = link.send(programs, ctx)
+    report = link.run(link_inputs(programs), ctx)
     r1, r2, r3 = report.robots
     assert not r1.transferred and "550" in r1.errors[0] and "write protected" in r1.errors[0]
     assert not r2.transferred and "553" in r2.errors[0] and "in use" in r2.errors[0]

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from olp_core.context import StageContext
+from olp_core.testing import write_inputs
 from olp_core.domain import Cell, Gantry, NeutralProgram, ProgramPoint, RobotMount, Step, Zone
 from olp_core.errors import UserInputError
 from olp_core.kinematics.chain import Kinematics
@@ -262,7 +263,7 @@ def fillet_program() -> NeutralProgram:
 def written(plugins, tmp_path_factory):
     out = tmp_path_factory.mktemp("gantry_writer")
     ctx = StageContext(cell=gantry_cell(), out_dir=out, plugins=plugins)
-    res = FanucLsWriter().write([fillet_program()], ctx)
+    res = FanucLsWriter().run(write_inputs([fillet_program()]), ctx)
     path = out / res.written[0].files[0]
     return ctx, path, read_ls(path)
 
@@ -330,12 +331,12 @@ def test_unreachable_gantry_point_is_reported(plugins, tmp_path):
     far = prog.model_copy(deep=True)
     far.points[4] = far.points[4].model_copy(update={"position": (2000.0, 0.0, -2500.0)})  # 2.5 m below the plate
     ctx = StageContext(cell=gantry_cell(), out_dir=tmp_path, plugins=plugins)
-    FanucLsWriter().write([far], ctx)
+    FanucLsWriter().run(write_inputs([far]), ctx)
     assert any("1 of 7 Cartesian positions are out of reach of R1 (fanuc_m6ib_gantry)" in w and "E1 end" in w
                for w in ctx.warnings)
     with pytest.raises(UserInputError, match=r"P\[6\] \(E1, end of seam S1\) is not reachable"):
-        FanucLsWriter(FanucLsWriter.Options(unreachable="error")).write(
-            [far], StageContext(cell=gantry_cell(), out_dir=tmp_path / "e", plugins=plugins))
+        FanucLsWriter(FanucLsWriter.Options(unreachable="error")).run(
+            write_inputs([far]), StageContext(cell=gantry_cell(), out_dir=tmp_path / "e", plugins=plugins))
 
 
 def test_aligned_heading_turns_by_the_least_multiple_of_90():

@@ -124,6 +124,7 @@ stages:
   - {stage: read, use: tribon, input: block.wld}
   - {stage: classify, use: simple-geometry}
   - {stage: sequence, use: as-read}
+  - {stage: plan, use: standard}
   - {stage: write, use: fanuc}
 """
 
@@ -144,7 +145,7 @@ def test_a_non_ascii_comment_option_is_refused_before_running(tmp_path):
     (tmp_path / "job.yaml").write_text(JOB.replace("use: fanuc}", "use: fanuc, options: {comment: Blök}}"))
     res = olp("validate", tmp_path / "job.yaml")
     assert res.exit_code == 2
-    assert "stages[3].options.comment" in res.stderr
+    assert "stages[4].options.comment" in res.stderr
 
 
 def test_long_block_names_keep_each_robots_program_name_apart():

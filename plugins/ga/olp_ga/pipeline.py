@@ -257,4 +257,5 @@ def run_sequencer(name: str, options, seams: SeamSet, ctx) -> Sequence:
         pictures.append(ctx.relative(p))
     details["pictures"] = pictures
     details["seconds"] = time.perf_counter() - t0
-    return Sequence(sequencer=name, metric=options.metric, cost=total, robots=robots_out, details=details)
+    return Sequence(sequencer=name, metric=options.metric, cost=total, robots=robots_out, optimal=details["optimal"],
+                    files=pictures, details=details)

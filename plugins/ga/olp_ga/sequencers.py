@@ -1,4 +1,4 @@
-"""The sequencers olp-ga registers (light module: numpy & co. load inside ``sequence``).
+"""The sequencers olp-ga registers (light module: numpy & co. load inside ``run``).
 
 - ``ga``: the GA sequencer. ``mode: default`` (memetic GA + exact solver, the best
   tour we can find, certified where the exact solver is fast) or ``mode: paper``
@@ -49,10 +49,15 @@ class GaSequencer(Sequencer):
         exact_max_nodes: int = Field(default=60, ge=0, description="certify optimality up to this many nodes")
         exact_time_s: float = Field(default=30.0, gt=0)
 
-    def sequence(self, seams, ctx):
+    def run(self, inputs, ctx):
         from olp_ga.pipeline import run_sequencer
 
-        return run_sequencer(self.name, self.options, seams, ctx)
+        return run_sequencer(self.name, self.options, inputs.seams, ctx)
+
+    def report_sections(self, artifact):
+        from olp_ga.report import sequence_sections
+
+        return sequence_sections(artifact)
 
 
 class SaSequencer(Sequencer):
@@ -67,10 +72,15 @@ class SaSequencer(Sequencer):
         repeat: int = Field(default=30, ge=1)
         max_chains: int = Field(default=400, ge=1)
 
-    def sequence(self, seams, ctx):
+    def run(self, inputs, ctx):
         from olp_ga.pipeline import run_sequencer
 
-        return run_sequencer(self.name, self.options, seams, ctx)
+        return run_sequencer(self.name, self.options, inputs.seams, ctx)
+
+    def report_sections(self, artifact):
+        from olp_ga.report import sequence_sections
+
+        return sequence_sections(artifact)
 
 
 SEQUENCERS: dict[str, type[Sequencer]] = {"ga": GaSequencer, "sa": SaSequencer}

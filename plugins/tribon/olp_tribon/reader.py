@@ -19,6 +19,7 @@ from olp_core.stages import CadReader
 from olp_core.stages import Options as StageOptions
 
 if TYPE_CHECKING:
+    from olp_core.stages import ReadInputs
     from olp_core.context import StageContext
     from olp_core.domain import Block
     from olp_tribon.parser import Note
@@ -100,13 +101,13 @@ class TribonReader(CadReader):
     def sniff(cls, head: bytes) -> bool:
         return looks_like_welding_information(head)
 
-    def read(self, path: Path, ctx: "StageContext | None" = None) -> "Block":
+    def run(self, inputs: "ReadInputs", ctx: "StageContext | None" = None) -> "Block":
         """Read a welding information file (and the geometry option's file).
 
         Parameters
         ----------
-        path : Path
-            The welding information file.
+        inputs : ReadInputs
+            ``inputs.path``: the welding information file.
         ctx : StageContext, optional
             Warnings also go to ``ctx.warn``.
 
@@ -121,6 +122,7 @@ class TribonReader(CadReader):
             Bad input (file, line, column); a declared-length mismatch when
             ``strict_lengths``.
         """
+        path = inputs.path
         from olp_tribon.checks import length_mismatches, segment_gaps, welds_outside_geometry
         from olp_tribon.decoding import text_from_bytes
         from olp_tribon.parser import parse_welding_information
