@@ -13,7 +13,7 @@ from olp_core.stages import Sequencer
 class _Seq(Sequencer):
     """A sequencer for tests."""
 
-    def sequence(self, seams, ctx):  # pragma: no cover - never run
+    def run(self, inputs, ctx):  # pragma: no cover - never run
         raise NotImplementedError
 
 

@@ -62,8 +62,7 @@ class KinematicChecker(Checker):
         labels: dict[str, dict[int, tuple[str | None, str]]] = {}
         contact: dict[str, set[int]] = {}
         self._moves: dict[str, Any] = {}
-        for i, mount in enumerate(ctx.cell.robots):
-            ctx.progress(f"{mount.name}: motion", i, len(ctx.cell.robots))
+        for mount in ctx.cell.robots:
             rc, traj, lab, cl = self._check_robot(ctx, mount, plans.get(mount.name), by_id, inputs.plan.motion)
             report.robots.append(rc)
             if traj is not None:
@@ -158,7 +157,8 @@ class KinematicChecker(Checker):
         rec = TrajectoryRecorder(home)
         if robot_plan is not None:
             choices = {s.seam: s for s in robot_plan.seams}
-            out = record_program(sim, robot_plan.program, home, rec, choices=choices or None)
+            out = record_program(sim, robot_plan.program, home, rec, choices=choices or None,
+                                 on_seam=lambda done, total: ctx.progress(f"{mount.name}: seams", done, total))
         else:
             out = {"labels": {}, "seams": [], "contact_lines": set(), "weld_s": 0.0, "slowdowns": []}
         modes: dict[str, int] = {}

@@ -46,7 +46,7 @@ convention (deg, mm for the gantry axes).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -444,10 +444,12 @@ def _entry_pose(steps, program) -> np.ndarray:
 
 
 def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.ndarray,
-                   recorder: "TrajectoryRecorder", choices: "dict[str, SeamPlan] | None" = None) -> dict[str, Any]:
+                   recorder: "TrajectoryRecorder", choices: "dict[str, SeamPlan] | None" = None,
+                   on_seam: "Callable[[int, int], None] | None" = None) -> dict[str, Any]:
     """Simulate ``program`` from ``home`` into ``recorder``; with ``choices`` (seam id →
     the plan's :class:`~olp_core.domain.SeamPlan`) each seam is carried out as planned
-    (:meth:`ProgramSimulator.plan_seam`) instead of chosen again.
+    (:meth:`ProgramSimulator.plan_seam`) instead of chosen again. ``on_seam(done, total)``
+    is called before the first seam and after each.
 
     Returns ``{"labels": {line: (seam, label)}, "seams": [SeamResult], "contact_lines":
     set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...]}``.
@@ -473,6 +475,9 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
         q = move.q_end
 
     blocks = blocks_of_program(program)
+    total = sum(1 for kind, _ in blocks if kind == "seam")
+    report = on_seam or (lambda done, n: None)
+    report(0, total)
     prev_seam_end: np.ndarray | None = None
     for bi, (kind, val) in enumerate(blocks):
         if kind == "home":
@@ -486,6 +491,7 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
                 sid, steps = nxt[1]
                 plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
                 results.append(plan)
+                report(len(results), total)
                 nxt_steps = steps
             for vi, st in enumerate(val):
                 pt = program.point(st.point)
@@ -522,6 +528,7 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             sid, steps = val
             plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
             results.append(plan)
+            report(len(results), total)
             add(pl.joint(q, plan.q_approach, steps[0].speed_pct or 100.0), "travel", sid)
             for m in plan.motions:
                 add(m.move, m.label, sid, m.arc)

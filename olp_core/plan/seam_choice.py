@@ -11,7 +11,7 @@ singularities and without branch jumps (:class:`~olp_core.check.program_motion.P
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 from olp_core.domain.plan import GantryStation, MotionSettings, SeamPlan, StationRule
 
@@ -36,13 +36,14 @@ def _seam_plan(res: "SeamResult", reversed_: bool, touched: bool) -> SeamPlan:
 
 
 def seam_plans_of_program(program: "NeutralProgram", seams: dict[str, "Seam"], reversed_: dict[str, bool],
-                          model: "RobotModel", mount: "RobotMount", cell: "Cell",
-                          motion: MotionSettings) -> list[SeamPlan]:
+                          model: "RobotModel", mount: "RobotMount", cell: "Cell", motion: MotionSettings,
+                          on_seam: "Callable[[int, int], None] | None" = None) -> list[SeamPlan]:
     """The :class:`SeamPlan` of every seam visit of ``program``, in program order.
 
     ``seams``: seam id → Seam; ``reversed_``: seam id → welded from its end; ``model``,
     ``mount``, ``cell``: the robot; ``motion``: how motion is planned. A seam no
-    configuration can weld gets mode ``fallback`` (or ``unreachable``) with its issues."""
+    configuration can weld gets mode ``fallback`` (or ``unreachable``) with its issues.
+    ``on_seam(done, total)`` is told the progress."""
     import numpy as np
 
     from olp_core.check.program_motion import program_simulator, record_program
@@ -50,6 +51,6 @@ def seam_plans_of_program(program: "NeutralProgram", seams: dict[str, "Seam"], r
 
     sim = program_simulator(model, mount, cell, motion, seams)
     home = sim.solver.home()
-    out = record_program(sim, program, np.asarray(home, float), TrajectoryRecorder(home))
+    out = record_program(sim, program, np.asarray(home, float), TrajectoryRecorder(home), on_seam=on_seam)
     touched = {st.seam for st in program.steps if st.kind == "touch"}
     return [_seam_plan(res, reversed_.get(res.seam, False), res.seam in touched) for res in out["seams"]]

@@ -46,15 +46,19 @@ class StandardPlanner(Planner):
         by_id = seams.by_id()
         reversed_ = {v.seam: v.reversed for r in sequence.robots for v in r.visits}
         robots: list[RobotPlan] = []
-        for i, program in enumerate(steps.programs):
+        for program in steps.programs:
             if not o.motion.home_at_end:
                 program = without_final_home(program)
             seam_plans = []
             if o.choose_configurations:
-                ctx.progress(f"{program.robot}: stations and IK branches", i, len(steps.programs))
                 mount = ctx.cell.robot(program.robot)
-                seam_plans = seam_plans_of_program(program, by_id, reversed_, ctx.robot_model(mount.model), mount,
-                                                   ctx.cell, o.motion)
+                seam_plans = seam_plans_of_program(
+                    program, by_id, reversed_, ctx.robot_model(mount.model), mount, ctx.cell, o.motion,
+                    on_seam=lambda done, total, r=program.robot: ctx.progress(f"{r}: seams", done, total))
+                for sp in seam_plans:
+                    if sp.mode in ("fallback", "unreachable"):
+                        ctx.warn(f"seam {sp.seam} ({program.robot}): no configuration welds the whole seam "
+                                 f"({sp.mode}): {sp.issues[0] if sp.issues else 'no reason given'}")
             robots.append(RobotPlan(robot=program.robot, program=program, seams=seam_plans))
         return Plan(planner="standard", block=block.name, robots=robots, skipped=steps.skipped,
                     untouched=steps.untouched, motion=o.motion)
