@@ -43,7 +43,7 @@ def main() -> None:
 
     from olp_core.collision.world import CollisionWorld
     from olp_core.errors import UnreachableError
-    from olp_core.kinematics.poses import pose_from_xyzwpr
+    from olp_core.geometry.rotations import pose_from_xyzwpr
     from olp_core.kinematics.solver import RobotSolver
 
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 3

@@ -36,7 +36,7 @@ def fr65_points():
     """fr65's cell, and per robot the teaching-point poses (K, 4, 4) in {W}, mm."""
     from olp_core.context import StageContext
     from olp_core.jobs import load_job
-    from olp_core.kinematics.poses import pose_from_xyzwpr
+    from olp_core.geometry.rotations import pose_from_xyzwpr
     from olp_core.plugins import load_plugins
     from olp_core.sequencing.zones import seams_by_robot
 

@@ -65,7 +65,7 @@ def test_reachable_and_unreachable_seams_on_a_floor_robot(tmp_path):
     assert [s.kind for s in tr.segments] == ["joint"] * 3 + ["linear"] * 7 + ["joint"] * 2
     assert [s.seam for s in tr.segments] == [None, None] + ["W-1"] * 8 + [None, None]
     from olp_core.kinematics.chain import kinematics_for
-    from olp_core.kinematics.poses import pose_from_xyzwpr
+    from olp_core.geometry.rotations import pose_from_xyzwpr
     from olp_core.kinematics.solver import RobotSolver
 
     kin = kinematics_for(ctx.robot_model("fanuc_m6ib"))

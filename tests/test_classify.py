@@ -132,8 +132,8 @@ def test_vertical_seam_in_gimbal_lock():
     s = classify(block(weld("W-1", [((0, 0, 0), (0, 0, 500))], torch=(1, 0, 0), position="V"))).seams[0]
     assert s.geometry_class == GeometryClass.VERTICAL_LINE
     assert not any("disagrees" in n for n in s.notes)
-    # z = (1,0,0), x = (0,0,1), y = (0,-1,0): r31 = 1 -> pitch -90, yaw 0, roll = atan2(-r12, r22) = 180
-    assert s.points[0].rpy_deg == pytest.approx((180.0, -90.0, 0.0), abs=1e-9)
+    # z = (1,0,0), x = (0,0,1), y = (0,-1,0): r20 = 1 -> pitch -90, roll 0, yaw = atan2(-r12, r11) = 180
+    assert s.points[0].rpy_deg == pytest.approx((0.0, -90.0, 180.0), abs=1e-9)
 
 
 def test_position_code_against_geometry_geometry_wins():

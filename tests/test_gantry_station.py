@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from olp_core.domain import Cell, Gantry, RobotMount, Zone
-from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.geometry.rotations import pose_from_xyzwpr
 from olp_core.kinematics.solver import RobotSolver
 from olp_core.plugins import load_plugins
 

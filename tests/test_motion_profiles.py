@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.geometry.rotations import pose_from_xyzwpr
 from olp_core.kinematics.solver import RobotSolver
 from olp_core.motion.io import SampledTrajectory, read_trajectory, write_trajectory
 from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder

@@ -57,15 +57,15 @@ def test_rpy_round_trip(rpy):
     np.testing.assert_allclose(back, rpy, atol=1e-9)
 
 
-def test_rpy_gimbal_lock_puts_rotation_in_roll():
-    # pitch +90: only roll - yaw is defined -> (roll - yaw, 90, 0)
+def test_rpy_gimbal_lock_puts_rotation_in_yaw():
+    # pitch +90: only yaw - roll is defined -> (0, 90, yaw - roll) (the one rule, tests/test_rotations.py)
     back = rpy_deg_from_matrix(matrix_from_rpy_deg(10.0, 90.0, 30.0))
-    assert back == pytest.approx((-20.0, 90.0, 0.0), abs=1e-9)
-    assert back[1] == 90.0 and back[2] == 0.0
+    assert back == pytest.approx((0.0, 90.0, 20.0), abs=1e-9)
+    assert back[0] == 0.0 and back[1] == 90.0
     np.testing.assert_allclose(matrix_from_rpy_deg(*back), matrix_from_rpy_deg(10.0, 90.0, 30.0), atol=1e-12)
-    # pitch -90: only roll + yaw is defined -> (roll + yaw, -90, 0)
+    # pitch -90: only yaw + roll is defined -> (0, -90, yaw + roll)
     back = rpy_deg_from_matrix(matrix_from_rpy_deg(10.0, -90.0, 30.0))
-    assert back == pytest.approx((40.0, -90.0, 0.0), abs=1e-9)
+    assert back == pytest.approx((0.0, -90.0, 40.0), abs=1e-9)
     np.testing.assert_allclose(matrix_from_rpy_deg(*back), matrix_from_rpy_deg(10.0, -90.0, 30.0), atol=1e-12)
 
 

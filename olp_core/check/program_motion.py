@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from olp_core.errors import UnreachableError
-from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.geometry.rotations import pose_from_xyzwpr
 
 if TYPE_CHECKING:
     from olp_core.domain import NeutralProgram, Seam, Step

@@ -62,7 +62,7 @@ def _model(name: str):
 
 
 def _pose_dict(t) -> dict[str, float]:
-    from olp_core.kinematics.poses import xyzwpr_from_pose
+    from olp_core.geometry.rotations import xyzwpr_from_pose
 
     v = xyzwpr_from_pose(t)
     return {k: round(float(x), 6) + 0.0 for k, x in zip(("x", "y", "z", "w", "p", "r"), v)}
@@ -109,7 +109,7 @@ def ik_result(name: str, pose: list[float]) -> dict:
     there is none, ``solutions`` is empty and ``reason``/``message`` say why."""
     from olp_core.kinematics.chain import kinematics_for
     from olp_core.kinematics.ik import IkSolver
-    from olp_core.kinematics.poses import pose_from_xyzwpr
+    from olp_core.geometry.rotations import pose_from_xyzwpr
 
     model = _model(name)
     kin = kinematics_for(model)

@@ -19,7 +19,7 @@ import numpy as np
 
 from olp_core.errors import RobotModelError
 from olp_core.kinematics.conventions import controller_from_urdf_deg, urdf_from_controller_deg
-from olp_core.kinematics.poses import inverse_pose
+from olp_core.geometry.rotations import inverse_pose
 
 if TYPE_CHECKING:
     from olp_core.robots import RobotModel
@@ -86,7 +86,7 @@ class Kinematics:
                 raise RobotModelError(f"robot model {robot.name!r}: frame {frame!r} is not in the URDF")
         self.base_frame = self.model.getFrameId(robot.base_link)
         self.flange_frame = self.model.getFrameId(robot.flange_link)
-        from olp_core.kinematics.poses import pose_from_xyzwpr
+        from olp_core.geometry.rotations import pose_from_xyzwpr
 
         t_tcp = pose_from_xyzwpr(robot.tcp)
         self.flange_tcp = t_tcp  # 4x4, mm

@@ -32,7 +32,7 @@ import numpy as np
 
 from olp_core.errors import RobotModelError, UnreachableError
 from olp_core.kinematics.chain import Kinematics, _se3_to_mm
-from olp_core.kinematics.poses import inverse_pose
+from olp_core.geometry.rotations import inverse_pose
 
 SINGULAR_BELOW = 0.01
 """Default threshold of :meth:`Kinematics.singularity_measure` under which a

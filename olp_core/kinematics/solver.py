@@ -19,7 +19,7 @@ from olp_core.errors import UnreachableError
 from olp_core.kinematics.chain import Kinematics, kinematics_for
 from olp_core.kinematics.gantry import GantryRule
 from olp_core.kinematics.ik import SINGULAR_BELOW, IkSolutions, IkSolver, nearness_key
-from olp_core.kinematics.poses import inverse_pose, pose_from_xyz_rz
+from olp_core.geometry.rotations import inverse_pose, pose_from_xyz_rz
 
 if TYPE_CHECKING:
     from olp_core.domain import Cell, RobotMount

@@ -7,7 +7,7 @@ import pytest
 
 from olp_core.domain import Cell, Gantry, RobotMount, Zone
 from olp_core.kinematics.chain import Kinematics
-from olp_core.kinematics.poses import rotation_angle_deg
+from olp_core.geometry.rotations import rotation_angle_deg
 from olp_core.kinematics.solver import RobotSolver
 from olp_dsme_controller.robot_models import MODELS
 

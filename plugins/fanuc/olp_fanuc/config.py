@@ -1,7 +1,7 @@
 """W, P, R and the CONFIG string of a FANUC position, from the pose and the configuration.
 
 - **W, P, R** (degrees): fixed-axis X-Y-Z angles, ``R = Rz(R) Ry(P) Rx(W)``, from
-  :func:`olp_core.kinematics.poses.xyzwpr_from_pose` (digest §2.1; gimbal lock at
+  :func:`olp_core.geometry.rotations.xyzwpr_from_pose` (digest §2.1; gimbal lock at
   P = ±90° puts the whole rotation about z into R).
 - **CONFIG** ``'<F|N> <U|D> <T|B>, t1, t4, t6'`` (digest §2.2) from the joint values in
   FANUC's convention (J3 against the horizontal), with the wrist centre (the J5 axis
@@ -93,7 +93,7 @@ def _j1_axes(kin: "Kinematics", q) -> "np.ndarray":  # noqa: F821
 
 def xyzwpr_config_from_joints(kin: "Kinematics", q_deg) -> tuple[tuple[float, ...], FanucConfig]:
     """TCP pose as (x, y, z mm, w, p, r deg) in the base frame and the CONFIG at ``q_deg``."""
-    from olp_core.kinematics.poses import xyzwpr_from_pose
+    from olp_core.geometry.rotations import xyzwpr_from_pose
 
     t = kin.fk(q_deg)[1]
     v = tuple(float(x) for x in xyzwpr_from_pose(t))

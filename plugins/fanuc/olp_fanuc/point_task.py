@@ -45,7 +45,7 @@ class PointTaskClassifier(GeometryClassifier):
         from olp_core.domain import Seam, SeamSet
         from olp_core.domain.seam import GeometryClass, TeachingPoint
         from olp_core.errors import UserInputError
-        from olp_core.kinematics.poses import wpr_deg_from_matrix
+        from olp_core.geometry.rotations import rpy_deg_from_matrices
         from olp_core.kinematics.solver import RobotSolver
         from olp_fanuc.joints_reader import robot_for_points
 
@@ -64,7 +64,7 @@ class PointTaskClassifier(GeometryClassifier):
                                          f"has {model.dof}", path=block.source, line=w.source_line)
                 t = solver.tcp_world(w.joints_deg)
                 z = t[:3, 2] / np.linalg.norm(t[:3, 2])
-                rpy = tuple(round(float(a), 6) + 0.0 for a in wpr_deg_from_matrix(t[:3, :3]))
+                rpy = tuple(round(float(a), 6) + 0.0 for a in rpy_deg_from_matrices(t[:3, :3]))
                 pos = t[:3, 3]
 
                 def tp(role: str, p, joints=None) -> TeachingPoint:

@@ -263,7 +263,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
 
     from olp_core.domain.seam import GeometryClass
     from olp_core.errors import UnreachableError, UserInputError
-    from olp_core.kinematics.poses import inverse_pose, pose_from_xyzwpr, xyzwpr_from_pose
+    from olp_core.geometry.rotations import inverse_pose, pose_from_xyzwpr, xyzwpr_from_pose
     from olp_fanuc.config import config_from_joints
     from olp_fanuc.gantry_positions import gantry_solutions
     from olp_fanuc.ls_format import FanucConfig, GroupPosition, LsAttributes, LsLine, LsPosition, LsProgram

@@ -7,7 +7,7 @@ import pytest
 
 from olp_core.kinematics.chain import kinematics_for
 from olp_core.kinematics.ik import IkSolver
-from olp_core.kinematics.poses import xyzwpr_from_pose
+from olp_core.geometry.rotations import xyzwpr_from_pose
 from olp_fanuc.config import config_from_joints, turn_number, xyzwpr_config_from_joints
 from olp_fanuc.ls_format import FanucConfig
 from olp_fanuc.robot_models import fanuc_m6ib

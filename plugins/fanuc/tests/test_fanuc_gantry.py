@@ -13,7 +13,7 @@ from olp_core.domain import Cell, Gantry, NeutralProgram, ProgramPoint, RobotMou
 from olp_core.errors import UserInputError
 from olp_core.kinematics.chain import Kinematics
 from olp_core.kinematics.gantry_urdf import arm_under_gantry, renamed_link
-from olp_core.kinematics.poses import inverse_pose, pose_from_xyzwpr
+from olp_core.geometry.rotations import inverse_pose, pose_from_xyzwpr
 from olp_core.kinematics.solver import RobotSolver
 from olp_core.plugins import load_plugins
 from olp_dsme_controller.robot_models import dsme_gantry_robot

@@ -16,7 +16,7 @@ from olp_core.runner import run_job
 from olp_fanuc.checks import check_program
 from olp_fanuc.ls_parser import read_ls
 from olp_fanuc.ls_writer import ls_text
-from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.geometry.rotations import pose_from_xyzwpr
 from olp_core.kinematics.solver import RobotSolver
 from olp_fanuc.robot_models import fanuc_m6ib, fanuc_m6ib_gantry
 from olp_fanuc.writer import controller_limits

@@ -7,7 +7,7 @@ import pytest
 
 from olp_core.kinematics.chain import Kinematics
 from olp_core.kinematics.ik import IkSolver
-from olp_core.kinematics.poses import rotation_angle_deg, xyzwpr_from_pose, pose_from_xyzwpr
+from olp_core.geometry.rotations import rotation_angle_deg, xyzwpr_from_pose, pose_from_xyzwpr
 from olp_fanuc.robot_models import MODELS
 
 
