@@ -9,7 +9,6 @@ seed: 65
 cell:
   placement: {x_mm: 1000.0, y_mm: -1500.0, z_mm: 0.0, rz_deg: 0.0}
   gantry:
-    model: dsme-gantry
     span_x_mm: [0.0, 9500.0]
     span_y_mm: [-2500.0, 2500.0]
     span_z_mm: [1500.0, 3500.0]

@@ -29,6 +29,23 @@ def test_unknown_top_level_key_is_named_with_its_line(write_job):
     assert f"{p}:4: stagez: unknown key" in str(exc.value)
 
 
+def test_a_gantry_model_is_an_unknown_key_with_its_line(write_job):
+    # the gantry's kinematics come from the robots' models: a gantry ``model`` was never read
+    p = write_job("""\
+        name: j
+        cell:
+          gantry:
+            span_x_mm: [0, 10000]
+            model: dsme-gantry
+          robots: [{name: R1, model: toy-arm}]
+        stages:
+          - {stage: read, use: toy, input: x}
+        """)
+    with pytest.raises(JobValidationError) as exc:
+        load_job(p)
+    assert f"{p}:5: cell.gantry.model: unknown key" in str(exc.value)
+
+
 def test_yaml_syntax_error_has_line_and_column(write_job):
     p = write_job("name: j\ncell: [unclosed\n")
     with pytest.raises(JobFileError) as exc:

@@ -43,10 +43,10 @@ class Gantry(_Model):
     """A four-axis gantry (X, Y, Z travel and rotation about Z) carrying robots.
 
     ``span_x_mm``/``span_y_mm``/``span_z_mm`` are the axis ranges in {W}; ``rotation_deg``
-    is the range of the rotary axis.
+    is the range of the rotary axis. The gantry's kinematics come from each robot's model
+    (e.g. ``dsme_gantry_robot``, ``fanuc_m6ib_gantry``), so the gantry itself has no model.
     """
 
-    model: str = "dsme-gantry"
     span_x_mm: tuple[float, float] = (0.0, 20000.0)
     span_y_mm: tuple[float, float] = (-4000.0, 4000.0)
     span_z_mm: tuple[float, float] = (1500.0, 3500.0)
