@@ -28,6 +28,7 @@ def fr65_run(tmp_path_factory):
     return out, json.loads(res.stdout)
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     out, summary = fr65_run
     assert summary["job"] == "fr65"
@@ -47,6 +48,7 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(r["seams"] for r in summary["robots"]) == 138
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets(fr65_run):
     out, summary = fr65_run
     for r in summary["robots"]:
@@ -64,6 +66,7 @@ def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets
         assert abs(t["cad_deviation_mm"] - t["injected_mm"]) < 0.5
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
     from pxr import Usd
 
@@ -76,6 +79,7 @@ def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
     assert stage.GetEndTimeCode() >= samples - 1 - 1e-9
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_second_run_is_byte_identical(fr65_run, tmp_path):
     out, summary = fr65_run
     # the programs do not depend on the check, link or scene stages: a shorter job writes the same bytes

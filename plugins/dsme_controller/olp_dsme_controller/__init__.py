@@ -5,4 +5,4 @@ database, the hanging six-axis robot on a four-axis gantry, and (later) the cont
 emulator.
 """
 
-__version__ = "0.1.0"
+from olp_core import __version__ as __version__  # the one version of olp and its bundled plugins

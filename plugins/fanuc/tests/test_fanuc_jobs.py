@@ -22,6 +22,7 @@ from olp_fanuc.robot_models import fanuc_m6ib, fanuc_m6ib_gantry
 from olp_fanuc.writer import controller_limits
 
 REPO = Path(__file__).resolve().parents[3]
+pytestmark = pytest.mark.slow  # every test here runs a whole job (spot21, fr65_fanuc)
 TABLE_II_L1 = 182.097  # Σ_i Σ_j |Δθ| of Table II's order, hand-summed from the paper's values
 TABLE_II_L2 = 99.092  # Σ_i ||ΔΘ|| of the same order
 

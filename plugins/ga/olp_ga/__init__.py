@@ -1,1 +1,3 @@
-__version__ = "0.1.0"
+"""olp-ga: genetic-algorithm seam and point sequencing for olp."""
+
+from olp_core import __version__ as __version__  # the one version of olp and its bundled plugins
