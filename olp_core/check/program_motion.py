@@ -133,16 +133,43 @@ class ProgramSimulator:
         self.stations_mm = list(stations_mm) if stations_mm else []
 
     # ------------------------------------------------------------------ seam planning
-    def _rules(self):
-        """The gantry rules tried per seam: each (standoff, height) of ``stations_mm`` in
-        order (the mount high above and close behind the seam first: the elbow stays
-        high above the plates), then the solver's own rule."""
+    def station_rules(self) -> list:
+        """The gantry station rules (:class:`~olp_core.kinematics.gantry.GantryRule`) tried
+        per seam, in order: each (standoff, height) of ``stations_mm`` (the mount high above
+        and close behind the seam first: the elbow stays high above the plates), then the
+        solver's own rule. Empty for a floor robot."""
         from dataclasses import replace
 
+        if self.base_rule is None:
+            return []
         rules = [replace(self.base_rule, standoff_mm=float(a), height_mm=float(b)) for a, b in self.stations_mm]
         if not any(r == self.base_rule for r in rules):
             rules.append(self.base_rule)
         return rules
+
+    _rules = station_rules  # the former private name
+
+    def station_rule_of(self, point, q_approach) -> Any:
+        """The station rule a seam plan used: the first of :meth:`station_rules` whose
+        gantry values, tracking at ``q_approach``'s heading, put the gantry at
+        ``q_approach[:4]`` for the TCP at ``point`` (a teaching point: ``position`` mm,
+        ``rpy_deg``). The solver's own rule when none matches (or for a floor robot:
+        None). The solver's rule is unchanged afterwards."""
+        s = self.solver
+        if self.base_rule is None:
+            return None
+        q = np.asarray(q_approach, float)
+        t = pose_of_point(point)[None]
+        heading = float(q[3])
+        try:
+            for rule in self.station_rules():
+                s.gantry = rule
+                ups = s.gantry_values(t, heading, heading_deg=heading)[0]
+                if np.allclose(ups, q[:4], atol=1e-6):
+                    return rule
+        finally:
+            s.gantry = self.base_rule
+        return self.base_rule
 
     def _station_modes(self, seam_id: str, steps: list["Step"], program, q_ref) -> list[tuple[str, dict]]:
         s = self.solver
@@ -260,7 +287,7 @@ class ProgramSimulator:
         names = _PointNames(self.seams.get(seam_id))
         pts = [program.point(st.point) for st in steps if st.point is not None]
         poses = np.array([pose_of_point(p) for p in pts])
-        rules = self._rules() if self.solver.gantry is not None else [None]
+        rules = self.station_rules() if self.solver.gantry is not None else [None]
         try:
             for rule in rules:
                 if rule is not None:

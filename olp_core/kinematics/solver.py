@@ -59,11 +59,27 @@ class RobotSolver:
         Singularity threshold (see :data:`olp_core.kinematics.ik.SINGULAR_BELOW`).
     gantry_params : dict
         Overrides of :class:`GantryRule` parameters (``standoff_mm``, ``height_mm``).
+    kinematics : Kinematics, optional
+        The Pinocchio model and data to solve with. Default: the model's shared one
+        (:func:`~olp_core.kinematics.chain.kinematics_for`, one per model and process).
+        Pass one of its own (``Kinematics(robot)``) for a solver used from its own thread
+        alongside others of the same model (a controller emulator's robots): Pinocchio's
+        data is not thread-safe.
+
+    Attributes
+    ----------
+    kin : Kinematics
+    ik : IkSolver
+    gantry : GantryRule or None
+        The station rule of a gantry robot (None for a floor robot). It may be replaced by
+        another rule with the same axis ranges (e.g. one of
+        :meth:`olp_core.simulate.ProgramSimulator.station_rules`) to plan with it.
     """
 
     def __init__(self, robot: "RobotModel", mount: "RobotMount | None" = None, cell: "Cell | None" = None,
-                 singular_below: float = SINGULAR_BELOW, gantry_params: dict | None = None) -> None:
-        self.kin: Kinematics = kinematics_for(robot)
+                 singular_below: float = SINGULAR_BELOW, gantry_params: dict | None = None, *,
+                 kinematics: Kinematics | None = None) -> None:
+        self.kin: Kinematics = kinematics_for(robot) if kinematics is None else kinematics
         self.ik = IkSolver(self.kin, singular_below)
         if self.kin.arm_offset:
             self.ik.arm_base_pose = _memo_arm_base_pose(self.ik.arm_base_pose)  # type: ignore[method-assign]

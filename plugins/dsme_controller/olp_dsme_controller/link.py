@@ -94,7 +94,7 @@ class DsmeControllerLink(ControllerLink):
 
     # ------------------------------------------------------------------------------
     def _start_emulator(self, ctx: "StageContext") -> Any:
-        from olp_dsme_controller.interpreter import RobotController
+        from olp_dsme_controller.controller import RobotController
         from olp_dsme_controller.server import BackgroundEmulator
 
         o = self.options

@@ -142,3 +142,19 @@ def dsme_gantry_robot() -> RobotModel:
 
 MODELS: dict[str, Callable[[], RobotModel]] = {"dsme_gantry_robot": dsme_gantry_robot}
 """Robot-model factories registered by the dsme_controller plugin, by name."""
+
+
+def dsme_robot_model(name: str) -> RobotModel:
+    """The DSME plugin's robot model ``name`` (one of :data:`MODELS`), freshly built.
+
+    Raises :class:`~olp_core.errors.UserInputError` for another name: a model of another
+    plugin must be looked up in the registry (``ctx.robot_model`` in a stage).
+    """
+    factory = MODELS.get(name)
+    if factory is None:
+        from olp_core.errors import UserInputError
+
+        raise UserInputError(f"unknown robot model {name!r}: the DSME controller knows {', '.join(sorted(MODELS))}; "
+                             "a model of another plugin needs its registry (run the job's link stage, or "
+                             "'olp controller serve dsme')")
+    return factory()

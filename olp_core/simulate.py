@@ -1,0 +1,156 @@
+"""Simulating robot programs: the public API shared by the ``check`` stage and controller emulators.
+
+Everything a plugin needs to move a robot exactly as the checker does lives here (see
+``docs/simulation.md``):
+
+- :class:`SimulationSettings` — the station and singularity choices the checker plans
+  with (its defaults are the ``kinematic`` checker's option defaults);
+- :func:`robot_solver` — a :class:`~olp_core.kinematics.solver.RobotSolver` for one robot of
+  a cell with those settings (optionally with its own Pinocchio data, for a thread);
+- :func:`program_simulator` — a :class:`ProgramSimulator` (one configuration per seam,
+  via points above the seams) for a solver and a :class:`~olp_core.motion.planner.MotionPlanner`;
+- :func:`record_program`, :func:`blocks_of_program`, :func:`pose_of_point`,
+  :func:`tcp_poses_of_samples`, :data:`CONTACT_KINDS`, :class:`SeamResult` — simulating
+  a neutral program into a :class:`~olp_core.motion.planner.TrajectoryRecorder`;
+- :func:`collision_probe` — a :class:`CollisionProbe`: collisions of one robot with a
+  block (and itself) at one configuration;
+- :data:`INTERPOLATION_S` (5 ms) and :data:`SAMPLE_S` (16 ms): the controller's clocks.
+
+Units: mm, mm/s, degrees; joint values in the controller convention (deg, mm for the
+gantry's linear axes) unless a name says ``urdf``.
+
+Importing this module imports numpy (not pinocchio or fcl): import it inside the functions
+that use it, not at a plugin module's top.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Sequence
+
+from olp_core.check.program_motion import (
+    CONTACT_KINDS,
+    ProgramSimulator,
+    SeamResult,
+    blocks_of_program,
+    pose_of_point,
+    record_program,
+    tcp_poses_of_samples,
+)
+from olp_core.kinematics.gantry import GantryRule
+from olp_core.kinematics.solver import RobotSolver
+from olp_core.motion.trajectory import INTERPOLATION_S, SAMPLE_S
+
+if TYPE_CHECKING:
+    from olp_core.domain import Block, Cell, Placement, RobotMount, Seam
+    from olp_core.motion.planner import MotionPlanner
+    from olp_core.robots import RobotModel
+
+__all__ = [
+    "CONTACT_KINDS", "INTERPOLATION_S", "SAMPLE_S", "CollisionProbe", "GantryRule", "ProgramSimulator", "RobotSolver",
+    "SeamResult", "SimulationSettings", "blocks_of_program", "collision_probe", "pose_of_point", "program_simulator",
+    "record_program", "robot_solver", "tcp_poses_of_samples",
+]
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """How a robot is placed and solved while a program is simulated.
+
+    The defaults are those of the ``kinematic`` checker's options (a test keeps them
+    equal), so a controller emulator built with ``SimulationSettings()`` plans every seam
+    as the ``check`` stage did.
+
+    Attributes
+    ----------
+    singular_below : float
+        Singularity measure below which a configuration is refused (docs/robots.md).
+    gantry_standoff_mm, gantry_height_mm : float
+        The gantry station rule: mount this far behind and above the TCP, mm.
+    gantry_stations_mm : tuple of (standoff, height)
+        Station rules tried per seam before the default one, mm.
+    gantry_zone_margin_mm : float
+        Keep the gantry's X this far inside the robot's zone, mm.
+    """
+
+    singular_below: float = 0.01
+    gantry_standoff_mm: float = 1000.0
+    gantry_height_mm: float = 1500.0
+    gantry_stations_mm: tuple[tuple[float, float], ...] = ((500.0, 1900.0), (700.0, 1700.0))
+    gantry_zone_margin_mm: float = 450.0
+
+    def gantry_params(self) -> dict[str, float]:
+        """The :class:`GantryRule` parameters: ``standoff_mm``, ``height_mm``, ``zone_margin_mm``."""
+        return {"standoff_mm": self.gantry_standoff_mm, "height_mm": self.gantry_height_mm,
+                "zone_margin_mm": self.gantry_zone_margin_mm}
+
+
+def robot_solver(robot: "RobotModel", mount: "RobotMount | None" = None, cell: "Cell | None" = None,
+                 settings: SimulationSettings | None = None, *, singular_below: float | None = None,
+                 own_kinematics: bool = False) -> RobotSolver:
+    """The solver of one robot of ``cell`` (IK of poses in {W}, gantry station rule).
+
+    Parameters
+    ----------
+    robot : RobotModel
+    mount : RobotMount, optional
+        Where the robot is (``base``, ``zone``, ``home_deg``).
+    cell : Cell, optional
+        For the gantry's spans.
+    settings : SimulationSettings, optional
+        Default: ``SimulationSettings()``.
+    singular_below : float, optional
+        Overrides ``settings.singular_below`` (a controller may stop later than the checker plans).
+    own_kinematics : bool
+        Give the solver a Pinocchio model and data of its own instead of the model's shared
+        one: needed when several solvers of one model run in parallel threads.
+    """
+    from olp_core.kinematics.chain import Kinematics
+
+    s = settings or SimulationSettings()
+    return RobotSolver(robot, mount, cell, s.singular_below if singular_below is None else singular_below,
+                       s.gantry_params(), kinematics=Kinematics(robot) if own_kinematics else None)
+
+
+def program_simulator(solver: RobotSolver, planner: "MotionPlanner", settings: SimulationSettings | None = None,
+                      seams: "dict[str, Seam] | None" = None, max_candidates: int = 24) -> ProgramSimulator:
+    """A :class:`ProgramSimulator` for ``solver`` and ``planner`` trying ``settings``'
+    gantry stations per seam; ``seams`` (id → Seam) names the points in its issues."""
+    s = settings or SimulationSettings()
+    return ProgramSimulator(solver, planner, dict(seams or {}), max_candidates=max_candidates,
+                            stations_mm=[tuple(x) for x in s.gantry_stations_mm])
+
+
+class CollisionProbe:
+    """Collisions of one robot with a block and with itself, one configuration at a time.
+
+    Build it with :func:`collision_probe`; :meth:`issues_at` answers for a configuration.
+    """
+
+    def __init__(self, world: Any, robot_name: str) -> None:
+        self.world = world
+        self.robot_name = robot_name
+
+    def issues_at(self, q_urdf: Sequence[float]) -> list[Any]:
+        """The collisions at URDF joint values ``q_urdf`` (deg; mm for prismatic joints),
+        most serious first; each has a one-line ``detail``. The torch tip may touch the
+        plates within the probe's tip tolerance (a torch at a seam or a touch point)."""
+        return self.world.issues_at(self.robot_name, [float(v) for v in q_urdf], at_seam=True)
+
+
+def collision_probe(robot_name: str, robot: "RobotModel", mount: "RobotMount | None", block: "Block | None",
+                    placement: "Placement | None", *, tip_tolerance_mm: float) -> CollisionProbe | None:
+    """A :class:`CollisionProbe` for robot ``robot_name`` (model ``robot``, at ``mount``)
+    against ``block`` (its meshes in {O}, mm) placed at ``placement`` in {W}; ``block``
+    None: self-collision only. ``tip_tolerance_mm``: the torch tip may touch a plate
+    while the TCP is this close to one, mm. None when collision checking (python-fcl) is
+    not installed."""
+    try:
+        from olp_core.collision.robot_instance import robot_instance_from_model, world_from_mount
+        from olp_core.collision.world import CollisionOptions, CollisionWorld
+    except ImportError:
+        return None
+    opts = CollisionOptions(tip_tolerance_mm=tip_tolerance_mm, robot_robot=False)
+    inst = robot_instance_from_model(robot_name, robot, world_from_mount(mount), torch_radius_mm=opts.torch_radius_mm,
+                                     tip_radius_mm=opts.tip_radius_mm, tip_length_mm=opts.tip_length_mm)
+    return CollisionProbe(CollisionWorld(block, [inst], placement, opts), robot_name)

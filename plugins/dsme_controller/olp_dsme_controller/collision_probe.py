@@ -1,0 +1,67 @@
+"""Collision checks along a program run: the robot against the real block and itself.
+
+The probe is the core's (:func:`olp_core.simulate.collision_probe`); this module decides
+when to ask it (every :attr:`RunCollisionProbe.every` samples) and what a collision does:
+stop the program with a ``collision`` error, or be listed in the run's report (the first
+per program line, at most :data:`~olp_dsme_controller.runtime.MAX_REPORTED_COLLISIONS`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from olp_dsme_controller.runtime import MAX_REPORTED_COLLISIONS, TIP_CONTACT_MM, ProgramRuntimeError
+
+if TYPE_CHECKING:
+    from olp_dsme_controller.controller import RobotController
+    from olp_dsme_controller.run_state import RunState
+    from olp_dsme_controller.touch import BlockWorld
+
+
+class RunCollisionProbe:
+    """Collision checks along the run with :mod:`olp_core.collision` (robot vs the real
+    block, and the robot with itself), every ``every`` samples."""
+
+    every = 8
+
+    def __init__(self, probe: Any) -> None:
+        self.probe = probe
+
+    @classmethod
+    def create(cls, controller: "RobotController", block: "BlockWorld | None") -> "RunCollisionProbe | None":
+        """The probe of ``controller`` against ``block`` (placed with its deviation);
+        None when the controller's collision mode is ``off`` or python-fcl is missing."""
+        if controller.collision == "off":
+            return None
+        from olp_core.domain.block import Block, BlockGeometry, Mesh
+        from olp_core.domain.cell import Placement
+        from olp_core.simulate import collision_probe
+
+        geometry = None
+        placement = None
+        if block is not None:
+            meshes = [Mesh(name=n, vertices=[tuple(map(float, p)) for p in v], faces=[tuple(map(int, f)) for f in fc])
+                      for n, v, fc in block.meshes if len(fc)]
+            geometry = Block(name=block.name, geometry=BlockGeometry(meshes=meshes))
+            x, y, z, rz = block.placement
+            d = block.deviation
+            placement = Placement(x_mm=x + d.x_mm, y_mm=y + d.y_mm, z_mm=z + d.z_mm, rz_deg=rz + d.rz_deg)
+        probe = collision_probe(controller.name, controller.robot, controller.mount, geometry, placement,
+                                tip_tolerance_mm=TIP_CONTACT_MM)
+        return None if probe is None else cls(probe)
+
+    def check(self, run: "RunState", q) -> None:
+        """Check the robot at controller values ``q``: raise a ``collision`` error
+        (mode ``stop``) or note the first collision of the program line (mode ``report``)."""
+        urdf = run.k.kin.to_urdf(q)
+        # the torch tip (nozzle, wire) may touch a plate while the TCP is within
+        # TIP_CONTACT_MM of one: welding, touch sensing, approaching or leaving a seam
+        issues = self.probe.issues_at(urdf)
+        if not issues:
+            return
+        if run.c.collision == "stop":
+            raise ProgramRuntimeError("collision", f"collision: {issues[0].detail}", line=run.line, file=run.file)
+        found = run.ex.collisions
+        if len(found) < MAX_REPORTED_COLLISIONS and (not found or found[-1]["line"] != run.line):
+            found.append({"line": run.line, "t_s": round(run.next_sample * run.c.dt_s, 3),
+                          "detail": issues[0].detail})
