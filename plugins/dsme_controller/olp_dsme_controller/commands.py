@@ -180,8 +180,9 @@ def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, 
     conditions; a bare ``<name>.pgm`` with its ``.rpy`` and ``.rule`` goes to ``robot``
     (``R1`` when not given).
     """
-    from olp_core.errors import UserInputError
-    from olp_dsme_controller.program import read_job_program, standard_program_texts
+    from olp_core.errors import ProgramFileError, UserInputError
+    from olp_dsme_controller.program_files import program_from_texts, read_job_program
+    from olp_dsme_controller.standard import standard_program_texts
 
     if not folder.is_dir():
         raise UserInputError("not a folder", path=folder)
@@ -201,8 +202,13 @@ def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, 
             p = folder / f"{name}.{ext}"
             try:
                 parts[ext] = p.read_bytes()
-            except OSError:
+            except FileNotFoundError:
                 raise UserInputError(f"{name}.pgm has no {name}.{ext} beside it", path=p) from None
+            except IsADirectoryError:
+                raise ProgramFileError("is a folder, not a program file", path=p) from None
+            except OSError as exc:
+                raise ProgramFileError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        program_from_texts(name, parts, folder=folder)  # refuse a bad program here, naming its file and line
         out.append((robot or "R1", name, parts))
     if not out:
         raise UserInputError("no DSME programs (.job or .pgm) in this folder", path=folder)
@@ -275,7 +281,8 @@ def send_programs(folder: Path, *, host: str = "127.0.0.1", port: int = DEFAULT_
                            lines_executed=st.get("lines_executed"))
                 if st.get("error"):
                     e = st["error"]
-                    res["errors"].append(f"{e.get('file')}:{e.get('line')}: {e.get('message')}")
+                    res["errors"].append(f"{e.get('file') or res['program'] + '.pgm'}:{e.get('line')}: "
+                                         f"{e.get('message')}")
     finally:
         if emulator is not None:
             emulator.stop()

@@ -149,9 +149,15 @@ def parse_job(text: str, path: str | Path | None = None) -> JobProgram:
                     kv[names[k]] = v
                 elif k == "PASS":
                     check_number(v, c, path, ln, "an integer pass count", integer=True)
+                    if int(v) < 1:
+                        fail(f"COND: PASS= must be at least 1, found {v}", path, ln, c)
                     kv[names[k]] = int(v)
                 else:
-                    kv[names[k]] = _float(v, c + len(k) + 1, path, ln, f"a number after {k}=")
+                    value = _float(v, c + len(k) + 1, path, ln, f"a number after {k}=")
+                    if value < 0 or (value == 0 and k != "W"):
+                        fail(f"COND: {k}= must be {'at least 0' if k == 'W' else 'positive'}, found {v}", path, ln,
+                             c + len(k) + 1)
+                    kv[names[k]] = value
             for k in ("current_a", "voltage_v", "speed_mm_s"):
                 if k not in kv:
                     fail(f"COND lacks {[a for a, b in names.items() if b == k][0]}=", path, ln)

@@ -58,9 +58,11 @@ def read_job_program(path: str | Path) -> JobProgram:
     return parse_job(read_text(path), path)
 
 
-def program_from_texts(name: str, parts: dict[str, bytes]) -> StandardProgram:
+def program_from_texts(name: str, parts: dict[str, bytes], *, folder: str | Path | None = None) -> StandardProgram:
     """Parse the three parts of a program as received (UTF-8 bytes) and check that every
     teaching point an instruction uses has an rpy and a rule entry.
+
+    ``folder``: where the parts were read from, named in errors (default: no folder).
 
     Raises
     ------
@@ -68,20 +70,23 @@ def program_from_texts(name: str, parts: dict[str, bytes]) -> StandardProgram:
         Naming ``<name>.<part>``, the line and column; an undefined teaching point is
         reported at the line of the first instruction that uses it.
     """
+
+    def where(part: str) -> str | Path:
+        return f"{name}.{part}" if folder is None else Path(folder) / f"{name}.{part}"
+
     texts = {}
     for part in ("pgm", "rpy", "rule"):
-        path = f"{name}.{part}"
+        path = where(part)
         try:
             texts[part] = parts[part].decode("utf-8")
         except UnicodeDecodeError as exc:
             raise ProgramFileError(f"not UTF-8 text (byte {exc.start})", path=path) from None
-    pgm = parse_pgm(texts["pgm"], f"{name}.pgm")
-    rpy = parse_rpy(texts["rpy"], f"{name}.rpy")
-    rule = parse_rule(texts["rule"], f"{name}.rule")
+    pgm = parse_pgm(texts["pgm"], where("pgm"))
+    rpy = parse_rpy(texts["rpy"], where("rpy"))
+    rule = parse_rule(texts["rule"], where("rule"))
     for f, ext in ((pgm, "pgm"), (rpy, "rpy"), (rule, "rule")):
         if f.name != name:
-            raise ProgramFileError(f"header names {f.name!r}, expected {name!r}", path=f"{name}.{ext}", line=1,
-                                   column=2)
+            raise ProgramFileError(f"header names {f.name!r}, expected {name!r}", path=where(ext), line=1, column=2)
     program = StandardProgram(name=name, pgm=pgm, rpy=rpy, rule=rule)
     rpy_names = {e.name for e in rpy.entries}
     rule_names = {e.name for e in rule.entries}
@@ -93,6 +98,6 @@ def program_from_texts(name: str, parts: dict[str, bytes]) -> StandardProgram:
             missing = [ext for ext, names in (("rule", rule_names), ("rpy", rpy_names)) if p not in names]
             if missing:
                 raise ProgramFileError(f"{ins.mnemonic}: undefined teaching point {p} (no entry in "
-                                       f"{' or '.join(f'{name}.{m}' for m in missing)})", path=f"{name}.pgm",
+                                       f"{' or '.join(f'{name}.{m}' for m in missing)})", path=where("pgm"),
                                        line=ins.line)
     return program
