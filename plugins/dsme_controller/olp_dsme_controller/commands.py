@@ -51,7 +51,8 @@ def serve_dsme(
         from olp_dsme_controller.server import EmulatorServer, ServerLimits
 
         limits = ServerLimits(max_connections=max_connections, idle_timeout_s=idle_timeout)
-        server = EmulatorServer(mounts, gantry=gantry, world=world, limits=limits, speed=speed)
+        server = EmulatorServer(mounts, gantry=gantry, world=world, limits=limits, speed=speed,
+                                controller_factory=registered_controller_factory())
     except (OlpError, ValueError) as exc:
         exit_with_error(exc if isinstance(exc, OlpError) else UserInputError(str(exc)))
         return
@@ -71,6 +72,23 @@ def serve_dsme(
         print("stopped", file=sys.stderr)
     except OSError as exc:
         exit_with_error(UserInputError(f"cannot listen on {host}:{port}: {exc.strerror or exc}"))
+
+
+def registered_controller_factory() -> Any:
+    """``factory(mount, gantry)`` → a controller whose model is looked up in the registry of
+    the installed plugins, loaded once here (``--robots R1:fanuc_m6ib`` is another plugin's model)."""
+    from olp_core.plugins import load_plugins
+    from olp_dsme_controller.controller import RobotController
+
+    registry = load_plugins(strict=False).registry
+
+    def robot_model(name: str) -> Any:
+        return registry.get("robot_model", name).impl()
+
+    def factory(mount: Any, gantry: Any) -> RobotController:
+        return RobotController.for_mount(mount, gantry, robot_model=robot_model)
+
+    return factory
 
 
 def _cell_from_options(robots: str, job: Path | None) -> tuple[list[Any], Any, Any]:

@@ -56,13 +56,15 @@ def with_line(k: int, text: str) -> list[str]:
 
 def test_rmovc_with_zero_speed_is_one_line_naming_the_pgm_and_its_line(tmp_path):
     folder = write_standard(tmp_path / "progs", with_line(5, "RMOVC T03 T04 V=0 PL=0"))
-    assert one_error_line(send(folder)) == f"error: {folder / 'ARC.pgm'}:6: RMOVC: speed must be positive, found V=0 mm/s"
+    expected = f"error: {folder / 'ARC.pgm'}:6: RMOVC: speed must be positive, found V=0 mm/s"
+    assert one_error_line(send(folder)) == expected
 
 
 def test_rmovc_with_zero_speed_in_a_job_names_the_job_file_and_its_line(tmp_path):
     folder = write_job(tmp_path / "progs", with_line(5, "RMOVC T03 T04 V=0 PL=0"))
     # the .pgm section starts on line 9 of the job: instruction 005 is on line 14
-    assert one_error_line(send(folder)) == f"error: {folder / 'ARC.job'}:14: RMOVC: speed must be positive, found V=0 mm/s"
+    expected = f"error: {folder / 'ARC.job'}:14: RMOVC: speed must be positive, found V=0 mm/s"
+    assert one_error_line(send(folder)) == expected
 
 
 @pytest.mark.parametrize(("k", "text", "message"), [
