@@ -104,3 +104,15 @@ def test_collision_probe_finds_a_plate_through_the_torch_and_nothing_in_free_spa
     hit = collision_probe("G1", model, mount, block, Placement(), tip_tolerance_mm=10.0)
     issues = hit.issues_at(solver.kin.to_urdf(q))
     assert issues and "P1" in issues[0].detail
+
+
+def test_the_example_of_docs_simulation_md_prints_what_the_doc_says(capsys):
+    import re
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "simulation.md").read_text(encoding="utf-8")
+    (code,) = re.findall(r"```python\n(.*?)```", doc, flags=re.S)
+    exec(compile(code, "docs/simulation.md", "exec"), {})
+    printed = capsys.readouterr().out.strip()
+    assert printed == "hold 50.004 78.265 4892"
+    assert f"It prints `{printed}`" in doc
