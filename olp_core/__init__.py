@@ -18,7 +18,8 @@ marked with :data:`hookimpl`::
         register("mybrand", MyWriter)
 
 A job then says ``use: mybrand`` for its ``write`` stage. ``olp plugins`` lists what
-is installed and ``olp stages`` what each plugin registered.
+is installed and ``olp stages`` what each plugin registered. A plugin imports only the
+core modules of :data:`olp_core.api.PUBLIC_MODULES`.
 """
 
 from __future__ import annotations

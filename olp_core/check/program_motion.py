@@ -41,6 +41,9 @@ moves that fail, so the simulation goes on.
 
 Units: mm, mm/s, degrees, % of maximum joint speed; joint values in the controller
 convention (deg, mm for the gantry axes).
+
+Plugins reach this module through :mod:`olp_core.simulate` (docs/simulation.md), which
+re-exports its public names.
 """
 
 from __future__ import annotations
