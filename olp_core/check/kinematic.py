@@ -3,7 +3,7 @@ followable paths, cycle time and joint travel per robot, and collisions.
 
 Per robot of the plan (``inputs.plan``; the check does not plan again):
 
-1. **Motion**: :mod:`olp_core.check.program_motion` simulates every step of the robot's
+1. **Motion**: :mod:`olp_core.simulate` simulates every step of the robot's
    program with the shared motion library (5 ms interpolation, trapezoidal profiles within
    the joint limits, the plan's :class:`~olp_core.domain.MotionSettings`), each seam from
    the plan's gantry mode, station and approach configuration. A seam whose planned moves
@@ -146,11 +146,11 @@ class KinematicChecker(Checker):
     def _check_robot(self, ctx: "StageContext", mount, robot_plan, by_id, motion):
         import numpy as np
 
-        from olp_core.check.program_motion import pose_of_point, program_simulator, record_program
         from olp_core.motion.planner import TrajectoryRecorder
+        from olp_core.simulate import pose_of_point, record_program, robot_simulator
 
         model = ctx.robot_model(mount.model)
-        sim = program_simulator(model, mount, ctx.cell, motion, by_id)
+        sim = robot_simulator(model, mount, ctx.cell, motion, by_id)
         solver, kin = sim.solver, sim.solver.kin
         rc = RobotCheck(robot=mount.name)
         home = solver.home()

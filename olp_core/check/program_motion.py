@@ -41,6 +41,9 @@ moves that fail, so the simulation goes on.
 
 Units: mm, mm/s, degrees, % of maximum joint speed; joint values in the controller
 convention (deg, mm for the gantry axes).
+
+Plugins reach this module through :mod:`olp_core.simulate` (docs/simulation.md), which
+re-exports its public names.
 """
 
 from __future__ import annotations
@@ -54,7 +57,7 @@ from olp_core.errors import UnreachableError
 from olp_core.geometry.rotations import pose_from_xyzwpr
 
 if TYPE_CHECKING:
-    from olp_core.domain import MotionSettings, NeutralProgram, Seam, SeamPlan, Step
+    from olp_core.domain import NeutralProgram, Seam, SeamPlan, Step
     from olp_core.kinematics.solver import RobotSolver
     from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder
 
@@ -138,16 +141,43 @@ class ProgramSimulator:
         self.stations_mm = list(stations_mm) if stations_mm else []
 
     # ------------------------------------------------------------------ seam planning
-    def _rules(self):
-        """The gantry rules tried per seam: each (standoff, height) of ``stations_mm`` in
-        order (the mount high above and close behind the seam first: the elbow stays
-        high above the plates), then the solver's own rule."""
+    def station_rules(self) -> list:
+        """The gantry station rules (:class:`~olp_core.kinematics.gantry.GantryRule`) tried
+        per seam, in order: each (standoff, height) of ``stations_mm`` (the mount high above
+        and close behind the seam first: the elbow stays high above the plates), then the
+        solver's own rule. Empty for a floor robot."""
         from dataclasses import replace
 
+        if self.base_rule is None:
+            return []
         rules = [replace(self.base_rule, standoff_mm=float(a), height_mm=float(b)) for a, b in self.stations_mm]
         if not any(r == self.base_rule for r in rules):
             rules.append(self.base_rule)
         return rules
+
+    _rules = station_rules  # the former private name
+
+    def station_rule_of(self, point, q_approach) -> Any:
+        """The station rule a seam plan used: the first of :meth:`station_rules` whose
+        gantry values, tracking at ``q_approach``'s heading, put the gantry at
+        ``q_approach[:4]`` for the TCP at ``point`` (a teaching point: ``position`` mm,
+        ``rpy_deg``). The solver's own rule when none matches (or for a floor robot:
+        None). The solver's rule is unchanged afterwards."""
+        s = self.solver
+        if self.base_rule is None:
+            return None
+        q = np.asarray(q_approach, float)
+        t = pose_of_point(point)[None]
+        heading = float(q[3])
+        try:
+            for rule in self.station_rules():
+                s.gantry = rule
+                ups = s.gantry_values(t, heading, heading_deg=heading)[0]
+                if np.allclose(ups, q[:4], atol=1e-6):
+                    return rule
+        finally:
+            s.gantry = self.base_rule
+        return self.base_rule
 
     def _station_modes(self, seam_id: str, steps: list["Step"], program, q_ref) -> list[tuple[str, dict]]:
         s = self.solver
@@ -273,7 +303,7 @@ class ProgramSimulator:
         names = _PointNames(self.seams.get(seam_id))
         pts = [program.point(st.point) for st in steps if st.point is not None]
         poses = np.array([pose_of_point(p) for p in pts])
-        rules = self._rules() if self.solver.gantry is not None else [None]
+        rules = self.station_rules() if self.solver.gantry is not None else [None]
         try:
             for rule in rules:
                 if rule is not None:
@@ -559,29 +589,6 @@ def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0
         local = np.clip(ticks[idx] - t0[ln], 0.0, mv.duration_s)
         out[idx] = mv.poses_at_s(mv.s_at(local)) if mv.duration_s > 0 else mv.poses_at_s(np.ones(len(idx)))
     return out
-
-
-def program_simulator(model, mount, cell, motion: "MotionSettings", seams: dict[str, "Seam"]) -> ProgramSimulator:
-    """The simulator of one robot's programs: its :class:`RobotSolver` (IK, gantry station
-    rule with ``motion``'s standoff, height and zone margin), a
-    :class:`~olp_core.motion.planner.MotionPlanner` (joint speeds of ``model``, the gantry's
-    linear axes at the cell's travel speed, ``motion.accel_mm_s2``, ``motion.path_step_mm``)
-    and the station rules ``motion.gantry_stations_mm`` tried per seam.
-
-    ``model`` is the robot's :class:`~olp_core.robots.RobotModel`, ``mount`` its
-    :class:`~olp_core.domain.RobotMount` in ``cell``, ``seams`` seam id → Seam."""
-    from olp_core.kinematics.solver import RobotSolver
-    from olp_core.motion.planner import MotionPlanner
-
-    solver = RobotSolver(model, mount, cell, motion.singular_below,
-                         {"standoff_mm": motion.gantry_standoff_mm, "height_mm": motion.gantry_height_mm,
-                          "zone_margin_mm": motion.gantry_zone_margin_mm})
-    vmax = solver.kin.vmax.copy()
-    if solver.gantry is not None and cell.gantry is not None:
-        vmax[:3] = cell.gantry.speed_mm_s  # the cell's travel speed of the linear axes
-    planner = MotionPlanner(solver, vmax=vmax, accel_mm_s2=motion.accel_mm_s2, path_step_mm=motion.path_step_mm,
-                            exact=False)
-    return ProgramSimulator(solver, planner, seams, stations_mm=motion.gantry_stations_mm)
 
 
 def without_final_home(program: "NeutralProgram") -> "NeutralProgram":

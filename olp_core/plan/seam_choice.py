@@ -2,11 +2,11 @@
 the approach configuration (IK branch and wrist turns) that carries the whole seam.
 
 They are found by simulating the robot's program in order
-(:func:`olp_core.check.program_motion.record_program`): for each seam the simulator
+(:func:`olp_core.simulate.record_program`): for each seam the simulator
 tries the station rules, the gantry modes (``hold`` before ``track``) and the approach
 configurations nearest the configuration the robot arrives in, and keeps the first with
 which every Cartesian move of the seam stays inside the joint limits, away from
-singularities and without branch jumps (:class:`~olp_core.check.program_motion.ProgramSimulator`).
+singularities and without branch jumps (:class:`~olp_core.simulate.ProgramSimulator`).
 """
 
 from __future__ import annotations
@@ -46,10 +46,10 @@ def seam_plans_of_program(program: "NeutralProgram", seams: dict[str, "Seam"], r
     ``on_seam(done, total)`` is told the progress."""
     import numpy as np
 
-    from olp_core.check.program_motion import program_simulator, record_program
     from olp_core.motion.planner import TrajectoryRecorder
+    from olp_core.simulate import record_program, robot_simulator
 
-    sim = program_simulator(model, mount, cell, motion, seams)
+    sim = robot_simulator(model, mount, cell, motion, seams)
     home = sim.solver.home()
     out = record_program(sim, program, np.asarray(home, float), TrajectoryRecorder(home), on_seam=on_seam)
     touched = {st.seam for st in program.steps if st.kind == "touch"}
