@@ -19,7 +19,7 @@ StepKind = Literal["home", "move_joint", "move_linear", "move_circular", "touch"
 class ProgramPoint(BaseModel):
     """A named point: position in {W} (mm) and torch orientation (roll, pitch, yaw, deg)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     name: str
     position: Vec3
@@ -42,7 +42,7 @@ class Step(BaseModel):
     ``seam`` names the seam a step belongs to (``None`` for travel between seams).
     """
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     kind: StepKind
     point: str | None = None
@@ -59,7 +59,7 @@ class Step(BaseModel):
 class NeutralProgram(BaseModel):
     """The planned program of one robot: its points and steps, in execution order."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     name: str
     robot: str
@@ -77,7 +77,7 @@ class NeutralProgram(BaseModel):
 class WrittenProgram(BaseModel):
     """Files a writer produced for one robot, paths relative to the output folder."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     robot: str
     name: str
@@ -87,7 +87,7 @@ class WrittenProgram(BaseModel):
 class ProgramSet(BaseModel):
     """The writer's artifact: the neutral programs and the files written from them."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     writer: str
     neutral: list[NeutralProgram]

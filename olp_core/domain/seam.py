@@ -29,7 +29,7 @@ class GeometryClass(str, Enum):
 class TeachingPoint(BaseModel):
     """A teaching point: TCP position in {W} (mm) and torch orientation (roll, pitch, yaw, deg)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     role: Literal["start", "mid", "end", "approach", "retreat", "via"]
     position: Vec3
@@ -47,7 +47,7 @@ class Seam(BaseModel):
     seam was classified by eqs. 1–10 (``None`` where the rule did not apply).
     """
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     id: str
     joint: str
@@ -78,7 +78,7 @@ class Seam(BaseModel):
 class SeamSet(BaseModel):
     """The classifier's artifact: all seams of the block in file order."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     block: str
     classifier: str

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field
 class SeamVisit(BaseModel):
     """One seam in the order; ``reversed`` welds it from its end point to its start."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     seam: str
     reversed: bool = False
@@ -19,7 +19,7 @@ class SeamVisit(BaseModel):
 class RobotSequence(BaseModel):
     """The ordered seams of one robot, with weld length and travel between seams (mm)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     robot: str
     visits: list[SeamVisit] = Field(default_factory=list)
@@ -35,7 +35,7 @@ class Sequence(BaseModel):
     (convergence history, optimality proof, ...).
     """
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     sequencer: str
     metric: str = "euclidean"
