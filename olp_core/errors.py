@@ -5,6 +5,9 @@
 - :class:`PluginError` (exit 1): a plugin failed to load or misbehaved; names the plugin.
 - :class:`StageError` (exit 1, or 2 when caused by a UserInputError): a stage failed; names
   the stage, the implementation and the plugin that registered it.
+- :class:`RunInterrupted` (exit 128 + the signal's number): ``olp run`` stopped by SIGINT,
+  SIGTERM or SIGHUP after removing its unfinished output. Not an :class:`OlpError`: it is a
+  :class:`SystemExit`, so no ``except Exception`` in a stage swallows it.
 """
 
 from __future__ import annotations
@@ -66,6 +69,16 @@ class UnknownImplementationError(UserInputError):
     """A job or option names an implementation nobody registered."""
 
 
+class OutputFolderError(UserInputError):
+    """The output folder cannot be used or written: not olp's, full, read-only, ..."""
+
+
+class SavedArtifactError(UserInputError):
+    """A saved artifact (``artifacts/<stage>.json``, read by ``olp run --from``) does not load,
+    holds what its stage could not have produced, or disagrees with the other artifacts or
+    the job. ``path`` is the artifact as the user named the output folder."""
+
+
 class PluginError(OlpError):
     """A plugin failed to load or broke the contract. ``plugin`` names it."""
 
@@ -110,3 +123,15 @@ class UnreachableError(OlpError):
 
 class ControllerError(OlpError):
     """A controller (real or emulated) refused, failed or never answered."""
+
+
+class RunInterrupted(SystemExit):
+    """A run stopped by a signal (SIGINT, SIGTERM, SIGHUP); the exit code is 128 + its number.
+
+    Raised by the signal handler :func:`olp_core.outdir.staged_output` installs, so the
+    unfinished output folder is removed on the way out, as for Ctrl-C.
+    """
+
+    def __init__(self, signum: int, name: str) -> None:
+        self.signum, self.signal_name = signum, name
+        super().__init__(128 + signum)

@@ -12,12 +12,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel
 
+from olp_core.artifacts import load_saved_artifacts
 from olp_core.context import PipelineState, StageContext
 from olp_core.errors import OlpError, StageError, UserInputError
 from olp_core.jobs import LoadedJob
-from olp_core.outdir import check_output_target, staged_output
+from olp_core.outdir import check_output_target, record_stage_files, staged_output
 from olp_core.plugins import Plugins
 from olp_core.validate import BoundStage, ValidJob, validate_job
 
@@ -97,16 +98,6 @@ def _execute(bound: BoundStage, impl: Any, ctx: StageContext, valid: ValidJob) -
     raise AssertionError(stage)
 
 
-def _load_artifact(out_dir: Path, stage: str) -> BaseModel:
-    p = artifact_path(out_dir, stage)
-    if not p.is_file():
-        raise UserInputError(f"no saved artifact for stage {stage!r}; run the whole job once first", path=p)
-    try:
-        return artifact_model(stage).model_validate_json(p.read_text(encoding="utf-8"))
-    except ValidationError as exc:
-        raise UserInputError(f"saved artifact does not load: {exc.errors()[0]['msg']}", path=p) from None
-
-
 def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, from_stage: str | None = None,
             seed: int | None = None, progress: Callable[[str, int, int], None] | None = None) -> RunResult:
     """Validate and run ``loaded``.
@@ -138,12 +129,14 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
     check_output_target(target, inputs)
     run_seed = job.seed if seed is None else seed
     timings: list[StageTiming] = []
-    with staged_output(target, copy_existing=start > 0) as tmp:
+    saved = (load_saved_artifacts(target, [(b.spec.stage, b.spec.use) for b in valid.stages[:start]],
+                                  job_name=job.name, cell=job.cell) if start else None)
+    with staged_output(target, job_name=job.name, keep=saved) as tmp:
         ctx = StageContext(cell=job.cell, out_dir=tmp, job_dir=loaded.folder, seed=run_seed, job_name=job.name,
                            plugins=plugins, plan_options=valid.plan_options)
         previous = _previous_timings(tmp) if start else {}
         for bound in valid.stages[:start]:
-            setattr(ctx.state, bound.spec.stage, _load_artifact(tmp, bound.spec.stage))
+            setattr(ctx.state, bound.spec.stage, saved.artifacts[bound.spec.stage])
             t = previous.get(bound.spec.stage)
             timings.append(StageTiming(bound.spec.stage, bound.spec.use, bound.entry.plugin,
                                        t if t is not None else 0.0, rerun=False))
@@ -172,6 +165,7 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
             hook.olp_after_stage(stage=spec, ctx=ctx, artifact=artifact, seconds=seconds)
             p = ctx.output_path(ARTIFACTS, f"{spec.stage}.json")
             p.write_text(artifact.model_dump_json(indent=2) + "\n", encoding="utf-8")
+            record_stage_files(tmp, spec.stage, spec.use)
             timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
         summary = build_summary(loaded, ctx, timings)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
