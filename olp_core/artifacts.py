@@ -109,7 +109,20 @@ def _json_position(message: str) -> tuple[str, int | None, int | None]:
 
 
 def _first_non_finite(obj: Any, where: str = "") -> str | None:
-    """The place (``a.b[2]``) of the first float that is not finite in parsed JSON, or ``None``."""
+    """The place (``a.b[2]``) of the first float that is not finite in parsed JSON, or ``None``.
+    (A first pass without places: they cost more than the search.)"""
+    stack0 = [obj]
+    while stack0:
+        o = stack0.pop()
+        if isinstance(o, float):
+            if not math.isfinite(o):
+                break
+        elif isinstance(o, dict):
+            stack0 += o.values()
+        elif isinstance(o, list):
+            stack0 += o
+    else:
+        return None
     stack: list[tuple[Any, str]] = [(obj, where)]
     while stack:
         o, w = stack.pop()

@@ -262,3 +262,42 @@ def test_a_stage_error_names_the_user_s_output_folder_not_the_temporary_one(toy_
     assert one_error_line(res) == (f"error: stage 'sequence' (picky, plugin 'picky'): {order}:1: "
                                    f"seam W9 of {order} is unknown")
     assert not out.exists() and temporaries(tmp_path) == []
+
+
+def test_a_folder_that_cannot_be_moved_into_place_is_one_line_and_restored(toy_plugins, toy_job, tmp_path,
+                                                                           monkeypatch):
+    import olp_core.outdir as outdir
+
+    out = tmp_path / "o"
+    assert invoke(toy_plugins, "run", toy_job, "--out", out).exit_code == 0
+    before = tree(out)
+    real_replace = os.replace
+
+    def replace(src, dst):
+        if ".tmp-" in str(src):
+            raise OSError(errno.EBUSY, os.strerror(errno.EBUSY), str(dst))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(outdir.os, "replace", replace)
+    res = invoke(toy_plugins, "run", toy_job, "--out", out)
+    assert res.exit_code == 2
+    assert one_error_line(res) == (f"error: {out}: cannot move the finished output into place: "
+                                   f"Device or resource busy ({out}); nothing was changed")
+    assert tree(out) == before and temporaries(tmp_path) == []
+
+
+def test_a_signal_while_the_output_moves_into_place_waits_for_the_move(capfd):
+    import signal
+
+    from olp_core.errors import RunInterrupted
+    from olp_core.output_faults import ExitOnSignals
+
+    with pytest.raises(RunInterrupted) as exc:
+        with ExitOnSignals("out/x") as guard:
+            guard.hold()
+            os.kill(os.getpid(), signal.SIGTERM)
+            moved = True  # the handler ran (at the kill) without raising
+            guard.release()
+    assert moved and exc.value.code == 143 and exc.value.signal_name == "SIGTERM"
+    assert capfd.readouterr().err == "olp: SIGTERM: stopping; the output out/x was already complete\n"
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL

@@ -277,3 +277,17 @@ def test_check_artifacts_agree_on_programs(toy_plugins, toy_job, out):
     with pytest.raises(SavedArtifactError, match=r"^artifacts/write.json: program 'block_R1': step \d+ names point "
                                                  r"'P999', which it does not define"):
         check_artifacts_agree(arts, cell)
+
+
+def test_a_symlinked_or_deeply_nested_artifact_is_refused(toy_plugins, toy_job, out, tmp_path):
+    elsewhere = tmp_path / "elsewhere.json"
+    p = out / "artifacts" / "read.json"
+    elsewhere.write_bytes(p.read_bytes())
+    p.unlink()
+    p.symlink_to(elsewhere)
+    assert rerun_refused(toy_plugins, toy_job, out, "classify") == (
+        f"error: {p}: is a symbolic link: olp saves artifacts as files; rerun from this stage")
+    p.unlink()
+    p.write_text("[" * 100_000)
+    line = rerun_refused(toy_plugins, toy_job, out, "classify")
+    assert line.startswith(f"error: {p}:1:") and "not valid JSON: recursion limit exceeded" in line
