@@ -296,14 +296,39 @@ class SavedRun:
     records: dict[str, StageRecord] = field(default_factory=dict)
 
 
-def load_saved_artifacts(out_dir: Path, stages: Sequence[tuple[str, str]], *, job_name: str,
+def stage_fingerprint(spec: Any, job_folder: Path) -> str:
+    """What a stage's artifact depends on in the job, as a sha256 hex digest: the
+    implementation (``spec.use``), its options and the content of its ``input`` file (resolved
+    against ``job_folder``; moving the file does not change the digest, editing it does).
+
+    :param spec: a :class:`~olp_core.jobs.StageSpec` (``use``, ``options``, ``input``).
+    """
+    import hashlib
+    import json
+
+    h = hashlib.sha256(json.dumps({"use": spec.use, "options": spec.options}, sort_keys=True, default=str).encode())
+    if spec.input:
+        p = Path(spec.input)
+        p = p if p.is_absolute() else Path(job_folder) / p
+        try:
+            with open(p, "rb") as f:
+                for chunk in iter(lambda: f.read(1 << 20), b""):
+                    h.update(chunk)
+        except OSError:
+            h.update(b"\0unreadable")
+    return h.hexdigest()
+
+
+def load_saved_artifacts(out_dir: Path, stages: Sequence[tuple[str, ...]], *, job_name: str,
                          cell: "Cell") -> SavedRun:
-    """Load the artifacts of ``stages`` (``(stage, use)`` pairs, in job order) from the output
-    folder ``out_dir`` (as the user named it) for ``olp run --from``, strictly.
+    """Load the artifacts of ``stages`` (``(stage, use)`` or ``(stage, use, fingerprint)``, in job
+    order) from the output folder ``out_dir`` (as the user named it) for ``olp run --from``, strictly.
 
     The folder must be an olp output of this format (:func:`olp_core.outdir.read_marker`) of the
     job ``job_name``; each stage's artifact must have been made by the implementation the job
-    uses now, load (:func:`load_artifact`), agree with the others and ``cell``
+    uses now, from the same input file and options (the ``fingerprint``,
+    :func:`stage_fingerprint`, when both sides have one), load (:func:`load_artifact`), agree
+    with the others and ``cell``
     (:func:`check_artifacts_agree`), and every file it lists (:func:`artifact_files`) must be
     in the folder. Files the marker says the stage wrote but that are gone are dropped.
 
@@ -318,7 +343,8 @@ def load_saved_artifacts(out_dir: Path, stages: Sequence[tuple[str, str]], *, jo
                                  "of the same job; run the whole job", path=out_dir)
     saved = SavedRun()
     shown: dict[str, Path] = {}
-    for stage, use in stages:
+    for stage, use, *rest in stages:
+        fingerprint = rest[0] if rest else ""
         p = artifact_path(out_dir, stage)
         shown[stage] = p
         if p.is_symlink():
@@ -329,9 +355,13 @@ def load_saved_artifacts(out_dir: Path, stages: Sequence[tuple[str, str]], *, jo
         if rec is not None and rec.use != use:
             raise SavedArtifactError(f"made by {rec.use!r}, but the job now uses {use!r} for stage {stage!r}: "
                                      f"rerun from {stage}", path=p)
+        if rec is not None and rec.fingerprint and fingerprint and rec.fingerprint != fingerprint:
+            raise SavedArtifactError(f"made from another input file or other options than the job now gives "
+                                     f"stage {stage!r}: rerun from {stage}", path=p)
         art = load_artifact(p, artifact_model(stage), shown_as=p)
         saved.artifacts[stage] = art
-        saved.records[stage] = StageRecord(use=use, files=_kept_files(out_dir, art, rec, p))
+        saved.records[stage] = StageRecord(use=use, files=_kept_files(out_dir, art, rec, p),
+                                           fingerprint=fingerprint or (rec.fingerprint if rec else ""))
     check_artifacts_agree(saved.artifacts, cell, shown)
     return saved
 

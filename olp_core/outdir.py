@@ -221,9 +221,11 @@ def staged_output(target: Path, *, job_name: str = "job", keep: "SavedRun | None
         guard.release()
 
 
-def record_stage_files(out_dir: Path, stage: str, use: str) -> list[str]:
+def record_stage_files(out_dir: Path, stage: str, use: str, fingerprint: str = "") -> list[str]:
     """Note in the marker of the run's (temporary) ``out_dir`` the files ``stage`` wrote: those
-    no earlier stage claimed (``artifacts/*.json`` never count). Call once after each stage.
+    no earlier stage claimed (``artifacts/*.json`` never count), with its implementation ``use``
+    and the ``fingerprint`` of its input and options (:func:`olp_core.artifacts.stage_fingerprint`).
+    Call once after each stage.
 
     :returns: those files, relative POSIX paths, sorted.
     """
@@ -232,7 +234,7 @@ def record_stage_files(out_dir: Path, stage: str, use: str) -> list[str]:
     claimed = marker.claimed()
     new = [f for f in files_in(out_dir) if f not in claimed and not _is_artifact_json(f)]
     files = sorted(set(new) | set(marker.stages[stage].files if stage in marker.stages else ()))
-    marker.stages[stage] = StageRecord(use=use, files=files)
+    marker.stages[stage] = StageRecord(use=use, files=files, fingerprint=fingerprint)
     write_marker(out_dir, marker)
     return new
 

@@ -25,13 +25,16 @@ ARTIFACTS = "artifacts"
 
 
 class StageRecord(BaseModel):
-    """What one stage of a run left in the output folder: its implementation and the files it
-    wrote (relative POSIX paths, its ``artifacts/<stage>.json`` not included)."""
+    """What one stage of a run left in the output folder: its implementation, the files it
+    wrote (relative POSIX paths, its ``artifacts/<stage>.json`` not included) and the
+    fingerprint of what the job gave it (:func:`olp_core.artifacts.stage_fingerprint`; empty
+    when unknown)."""
 
     model_config = ConfigDict(extra="forbid")
 
     use: str
     files: list[str] = Field(default_factory=list)
+    fingerprint: str = ""
 
 
 class OutputMarker(BaseModel):

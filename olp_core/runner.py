@@ -14,7 +14,7 @@ from typing import Any, Callable
 
 from pydantic import BaseModel
 
-from olp_core.artifacts import load_saved_artifacts
+from olp_core.artifacts import load_saved_artifacts, stage_fingerprint
 from olp_core.context import PipelineState, StageContext
 from olp_core.errors import OlpError, StageError, UserInputError
 from olp_core.jobs import LoadedJob
@@ -129,8 +129,9 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
     check_output_target(target, inputs)
     run_seed = job.seed if seed is None else seed
     timings: list[StageTiming] = []
-    saved = (load_saved_artifacts(target, [(b.spec.stage, b.spec.use) for b in valid.stages[:start]],
-                                  job_name=job.name, cell=job.cell) if start else None)
+    saved = (load_saved_artifacts(target, [(b.spec.stage, b.spec.use, stage_fingerprint(b.spec, loaded.folder))
+                                           for b in valid.stages[:start]], job_name=job.name, cell=job.cell)
+             if start else None)
     with staged_output(target, job_name=job.name, keep=saved) as tmp:
         ctx = StageContext(cell=job.cell, out_dir=tmp, job_dir=loaded.folder, seed=run_seed, job_name=job.name,
                            plugins=plugins, plan_options=valid.plan_options)
@@ -165,7 +166,7 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
             hook.olp_after_stage(stage=spec, ctx=ctx, artifact=artifact, seconds=seconds)
             p = ctx.output_path(ARTIFACTS, f"{spec.stage}.json")
             p.write_text(artifact.model_dump_json(indent=2) + "\n", encoding="utf-8")
-            record_stage_files(tmp, spec.stage, spec.use)
+            record_stage_files(tmp, spec.stage, spec.use, stage_fingerprint(spec, loaded.folder))
             timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
         summary = build_summary(loaded, ctx, timings)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")

@@ -291,3 +291,23 @@ def test_a_symlinked_or_deeply_nested_artifact_is_refused(toy_plugins, toy_job, 
     p.write_text("[" * 100_000)
     line = rerun_refused(toy_plugins, toy_job, out, "classify")
     assert line.startswith(f"error: {p}:1:") and "not valid JSON: recursion limit exceeded" in line
+
+
+def test_an_artifact_made_from_another_input_file_or_other_options_is_refused(toy_plugins, toy_job, out, tmp_path):
+    cad = tmp_path / "block.toy"
+    cad.write_text(cad.read_text() + "0,900,0 1000,900,0\n")  # a third weld since the run
+    line = rerun_refused(toy_plugins, toy_job, out, "classify")
+    assert line == (f"error: {out}/artifacts/read.json: made from another input file or other options than the job "
+                    "now gives stage 'read': rerun from read")
+    assert invoke(toy_plugins, "run", toy_job, "--out", out, "--from", "read").exit_code == 0
+    assert json.loads((out / "summary.json").read_text())["seams"]["count"] == 3
+    # other options for the reader: the saved block is not what the job describes now
+    text = toy_job.read_text()
+    toy_job.write_text(text.replace("    input: block.toy\n", "    input: block.toy\n    options: {scale: 2.0}\n"))
+    assert "rerun from read" in rerun_refused(toy_plugins, toy_job, out, "sequence")
+    # the same file moved elsewhere: the same block, the rerun goes ahead
+    toy_job.write_text(text.replace("input: block.toy", "input: cad/moved.toy"))
+    (tmp_path / "cad").mkdir()
+    cad.rename(tmp_path / "cad" / "moved.toy")
+    res = invoke(toy_plugins, "run", toy_job, "--out", out, "--from", "sequence")
+    assert res.exit_code == 0, res.output
