@@ -36,10 +36,10 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(summary["seams"]["by_class"].values()) == 138
     assert set(summary["seams"]["by_class"]) == {"horizontal_line", "horizontal_curve", "vertical_line",
                                                  "scallop", "hole"}
-    assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "check", "write", "link",
-                                                        "scene"]
+    assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "plan", "check", "write",
+                                                        "link", "scene"]
     assert (out / "summary.json").is_file()
-    for stage in ("read", "classify", "sequence", "check", "write", "link", "scene"):
+    for stage in ("read", "classify", "sequence", "plan", "check", "write", "link", "scene"):
         assert (out / "artifacts" / f"{stage}.json").is_file()
     pgms = [p for p in summary["programs"] if p.endswith(".pgm")]
     assert len(pgms) == 3  # one program triple per robot
@@ -182,7 +182,7 @@ def test_a_hostile_block_name_cannot_escape_the_output_folder(tmp_path):
     job.write_text(
         "name: evil\ncell:\n  robots: [{name: R1, model: dsme_gantry_robot}]\nstages:\n"
         "  - {stage: read, use: tribon, input: evil.wld}\n  - {stage: classify, use: simple-geometry}\n"
-        "  - {stage: sequence, use: as-read}\n  - {stage: write, use: dsme}\n")
+        "  - {stage: sequence, use: as-read}\n  - {stage: plan, use: standard}\n  - {stage: write, use: dsme}\n")
     out = d / "out" / "evil"
     res = olp("run", job, "--out", out, "--json")
     assert res.exit_code == 0, res.output

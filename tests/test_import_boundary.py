@@ -51,7 +51,7 @@ def boundary_violations(source: str, own_package: str, plugin_packages: set[str]
             if node.module.split(".")[0] != "olp_core":
                 continue
             for alias in node.names:
-                if alias.name.startswith("_"):
+                if alias.name.startswith("_") and not (alias.name.startswith("__") and alias.name.endswith("__")):
                     out.append(f"line {node.lineno}: imports the private name {alias.name} from {node.module}")
                 sub = f"{node.module}.{alias.name}"
                 if sub in CORE_MODULES:  # from olp_core.kinematics import solver
