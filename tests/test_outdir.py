@@ -64,9 +64,9 @@ def test_a_run_writes_a_marker_naming_the_job_and_the_files_of_each_stage(toy_pl
     marker = json.loads((out / MARKER).read_text())
     assert marker["olp_output"] == FORMAT == 1 and marker["job"] == "toyjob"
     assert {s: r["use"] for s, r in marker["stages"].items()} == {
-        "read": "toy", "classify": "toy", "sequence": "as-read", "write": "toy"}
+        "read": "toy", "classify": "toy", "sequence": "as-read", "plan": "standard", "write": "toy"}
     assert marker["stages"]["write"]["files"] == ["programs/block_R1.txt"]
-    assert [marker["stages"][s]["files"] for s in ("read", "classify", "sequence")] == [[], [], []]
+    assert [marker["stages"][s]["files"] for s in ("read", "classify", "sequence", "plan")] == [[], [], [], []]
     assert marker["other_files"] == []
     first = tree(out)
     assert invoke(toy_plugins, "run", toy_job, "--out", out).exit_code == 0
@@ -242,7 +242,7 @@ def test_a_stage_error_names_the_user_s_output_folder_not_the_temporary_one(toy_
     class Picky(Sequencer):
         """Refuses a file it finds in its own output."""
 
-        def sequence(self, seams, ctx):
+        def run(self, inputs, ctx):
             p = ctx.output_path("sequence", "order.txt")
             p.write_text("W9\n")
             raise UserInputError(f"seam W9 of {p} is unknown", path=p, line=1)

@@ -33,7 +33,7 @@ SCRIPT = textwrap.dedent("""
     class Slow(Sequencer):
         '''Writes half its output, says so, then takes its time.'''
 
-        def sequence(self, seams, ctx):
+        def run(self, inputs, ctx):
             ctx.output_path("sequence", "half.txt").write_text("half")
             open(sys.argv[1], "w").write("started")
             time.sleep(60)
@@ -117,6 +117,7 @@ def test_after_sigkill_the_next_run_removes_what_the_killed_run_left(toy_plugins
     assert (tmp_path / left[0] / "sequence" / "half.txt").read_text() == "half"
     run_job(load_job(toy_job), toy_plugins, out=out)
     assert temporaries(tmp_path) == []
-    assert sorted(tree(out)) == [".olp-output", "artifacts/classify.json", "artifacts/read.json",
-                                 "artifacts/sequence.json", "artifacts/write.json", "programs/block_R1.txt",
+    assert sorted(tree(out)) == [".olp-output", "artifacts/classify.json", "artifacts/plan.json",
+                                 "artifacts/read.json", "artifacts/sequence.json", "artifacts/write.json",
+                                 "programs/block_R1.txt",
                                  "summary.json"]

@@ -86,15 +86,15 @@ def test_a_rerun_after_the_block_was_renamed_keeps_no_program_of_the_old_block(t
 class Drawing(Sequencer):
     """As read, and draws the order: one picture it lists, one scratch file it does not."""
 
-    def sequence(self, seams, ctx):
+    def run(self, inputs, ctx):
         from olp_core.sequencing.as_read import AsReadSequencer
 
+        seams = inputs.seams
         seq = AsReadSequencer().sequence(seams, ctx)
         pic = ctx.output_path("sequence", "order.png")
         pic.write_bytes(b"PNG " + ",".join(v.seam for r in seq.robots for v in r.visits).encode())
         ctx.output_path("sequence", "scratch.log").write_text(f"{len(seams.seams)} seams\n")
-        seq.details["pictures"] = [ctx.relative(pic)]
-        return seq
+        return seq.model_copy(update={"files": [ctx.relative(pic)]})
 
 
 def use_drawing(plugins, job: Path) -> Path:
