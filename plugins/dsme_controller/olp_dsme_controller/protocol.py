@@ -69,6 +69,11 @@ E_BUSY = "busy"  # robot running, or too many connections
 E_STATE = "state"  # e.g. start without a loaded program
 E_IDLE = "idle"  # idle timeout: the server closes the connection
 E_TIMEOUT = "timeout"  # a frame started but did not complete in time
+E_INTERNAL = "internal"  # the server could not answer (a bug); the connection stays
+
+MAX_ID_CHARS = 64
+"""Longest string ``id`` a request may carry (integers up to 2**53 are accepted too)."""
+MAX_SAFE_ID = 2 ** 53
 
 
 class ProtocolError(Exception):
@@ -80,6 +85,14 @@ class ProtocolError(Exception):
         self.fatal = fatal
         """True when the byte stream cannot be trusted any more (close the connection)."""
         super().__init__(f"{code}: {message}")
+
+
+class ErrorReply(ProtocolError):
+    """A protocol error with a ready-made ``error`` message (extra fields such as a program's line)."""
+
+    def __init__(self, message: dict[str, Any]) -> None:
+        super().__init__(message["code"], message["message"])
+        self.payload = message
 
 
 def encode_frame(message: Mapping[str, Any]) -> bytes:
@@ -118,21 +131,59 @@ def payload_length_from_header(header: bytes, max_frame_bytes: int = MAX_FRAME_B
     return length
 
 
+def _refuse_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if value in (float("inf"), float("-inf")):
+        raise ValueError(f"number {text[:24]} is out of range")
+    return value
+
+
 def message_from_payload(payload: bytes) -> dict[str, Any]:
     """The message of a frame's payload.
+
+    Parameters
+    ----------
+    payload : bytes
+        The frame's payload (at most the receiver's frame limit).
+
+    Returns
+    -------
+    dict
+        The JSON object, with a string ``type``; a request ``id`` when present is an
+        integer (|id| < 2**53) or a string of at most :data:`MAX_ID_CHARS` characters.
 
     Raises
     ------
     ProtocolError
-        ``bad_frame`` (not fatal) when the payload is not UTF-8 JSON with a string ``type``.
+        ``bad_frame`` (not fatal) when the payload is not UTF-8 JSON with a string ``type``
+        (also for ``NaN``/``Infinity``, numbers out of the float range, integers over 4300
+        digits and nesting deeper than the interpreter's recursion limit); ``bad_message``
+        (not fatal) for an ``id`` of another kind.
     """
     try:
-        msg = json.loads(payload.decode("utf-8"))
+        msg = json.loads(payload.decode("utf-8"), parse_constant=_refuse_constant, parse_float=_finite_float)
     except (UnicodeDecodeError, ValueError) as exc:
-        raise ProtocolError(E_BAD_FRAME, f"payload is not UTF-8 JSON: {exc}") from None
+        raise ProtocolError(E_BAD_FRAME, f"payload is not UTF-8 JSON: {str(exc)[:200]}") from None
+    except RecursionError:
+        raise ProtocolError(E_BAD_FRAME, "payload is JSON nested too deeply") from None
     if not isinstance(msg, dict) or not isinstance(msg.get("type"), str):
         raise ProtocolError(E_BAD_FRAME, "payload must be a JSON object with a string 'type'")
+    if "id" in msg and not _valid_id(msg["id"]):
+        raise ProtocolError(E_BAD_MESSAGE, f"'id' must be an integer below 2**53 or a string of at most "
+                            f"{MAX_ID_CHARS} characters")
     return msg
+
+
+def _valid_id(rid: Any) -> bool:
+    if isinstance(rid, bool):
+        return False
+    if isinstance(rid, int):
+        return abs(rid) < MAX_SAFE_ID
+    return isinstance(rid, str) and len(rid) <= MAX_ID_CHARS
 
 
 def error_message(code: str, message: str, *, request: Mapping[str, Any] | None = None,
@@ -140,10 +191,11 @@ def error_message(code: str, message: str, *, request: Mapping[str, Any] | None 
     """An ``error`` message; echoes the request's ``id`` (and ``robot``) when it has one."""
     out: dict[str, Any] = {"type": "error", "code": code, "message": message}
     if request is not None:
-        if "id" in request:
+        if "id" in request and _valid_id(request["id"]):
             out["id"] = request["id"]
-        if isinstance(request.get("robot"), str):
-            out.setdefault("robot", request["robot"])
+        robot = request.get("robot")
+        if isinstance(robot, str) and len(robot) <= MAX_ID_CHARS:
+            out.setdefault("robot", robot)
     out.update({k: v for k, v in extra.items() if v is not None})
     return out
 
