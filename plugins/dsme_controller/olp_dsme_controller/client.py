@@ -13,11 +13,19 @@ controller that never answers raises :class:`olp_core.errors.ControllerError` na
 the address and the attempts. An ``error`` frame from the server raises
 :class:`ControllerReplyError` carrying its code and, for program errors, the file and
 line.
+
+Faults never hang and never escape as anything but :class:`ControllerError`: every reply
+is awaited at most ``timeout_s`` (a peer trickling bytes is cut at that deadline too),
+every send may block at most ``timeout_s`` (a peer that does not read), a dropped
+connection or a controller restarted under a run is reported with the address and the
+request that was waiting, and a reply that lacks the fields its type promises (or is no
+frame at all) is a ``ControllerError`` naming the field.
 """
 
 from __future__ import annotations
 
 import collections
+import select
 import socket
 import time
 from typing import Any, Iterable, Mapping
@@ -26,6 +34,11 @@ from olp_core.errors import ControllerError
 from olp_dsme_controller import protocol as P
 
 DEFAULT_PORT = 7531
+TRACE_PART_FIELDS = {"robot": str, "model": str, "dt_s": (int, float), "joint_names": list, "state": str,
+                     "run": int, "total": int, "positions": list, "tcp": list, "arc_on": list, "line": list}
+"""The fields of a ``trace_part`` reply and their JSON types."""
+MAX_TRACE_SAMPLES = 12_000_000
+"""Longest trace :meth:`DsmeClient.trace` fetches: 12 million 16 ms samples (53 h of robot time)."""
 
 
 class ControllerReplyError(ControllerError):
@@ -106,9 +119,13 @@ class DsmeClient:
                 self.server_hello = self.request({"type": "hello", "protocol": self.protocol,
                                                   "client": self.client_name}, expect=("hello",))
                 return self.server_hello
-            except ControllerReplyError:
+            except ControllerReplyError as exc:
                 self.close()
-                raise
+                if exc.code != P.E_BUSY or attempt == self.connect_attempts:
+                    raise
+                last = exc  # every connection slot taken: one may free up
+                time.sleep(wait)
+                wait = min(wait * 2.0, self.backoff_max_s)
             except (OSError, ControllerError) as exc:
                 last = exc
                 self.close()
@@ -149,16 +166,31 @@ class DsmeClient:
         self.send_raw(P.encode_frame(message))
 
     def send_raw(self, data: bytes) -> None:
+        """Send bytes; blocks at most ``timeout_s`` for a controller that does not read."""
         if self._sock is None:
             raise ControllerError(f"not connected to {self.endpoint}")
         try:
+            self._sock.settimeout(self.timeout_s)
             self._sock.sendall(data)
+        except socket.timeout:
+            self.close()
+            raise ControllerError(f"controller at {self.endpoint} did not take our data within {self.timeout_s:g} s "
+                                  f"(it does not read); connection closed") from None
         except OSError as exc:
             self.close()
             raise ControllerError(f"lost the connection to {self.endpoint}: {_describe(exc)}") from None
 
-    def receive(self, timeout_s: float | None = None) -> dict[str, Any]:
-        """The next message from the server (any type)."""
+    def receive(self, timeout_s: float | None = None, *, waiting_for: str = "a message",
+                budget_s: float | None = None) -> dict[str, Any]:
+        """The next message from the server (any type), within ``timeout_s`` (default ``timeout_s`` of the client).
+
+        Raises
+        ------
+        ControllerError
+            On timeout, a bad frame, a lost or closed connection; the message names the
+            address, ``waiting_for`` and (on timeout) ``budget_s``, the whole time the caller
+            allowed (default ``timeout_s``).
+        """
         if self._sock is None:
             raise ControllerError(f"not connected to {self.endpoint}")
         deadline = time.monotonic() + (self.timeout_s if timeout_s is None else timeout_s)
@@ -167,13 +199,15 @@ class DsmeClient:
                 msg = self._buf.next_message()
             except P.ProtocolError as exc:
                 self.close()
-                raise ControllerError(f"controller at {self.endpoint} sent a bad frame: {exc.message}") from None
+                raise ControllerError(f"controller at {self.endpoint} sent a bad frame while we waited for "
+                                      f"{waiting_for}: {exc.message}") from None
             if msg is not None:
                 return msg
             left = deadline - time.monotonic()
             if left <= 0:
-                raise ControllerError(f"controller at {self.endpoint} did not answer within "
-                                      f"{self.timeout_s if timeout_s is None else timeout_s:g} s")
+                allowed = budget_s if budget_s is not None else self.timeout_s if timeout_s is None else timeout_s
+                raise ControllerError(f"controller at {self.endpoint} did not answer within {allowed:g} s "
+                                      f"(waiting for {waiting_for})")
             self._sock.settimeout(left)
             try:
                 data = self._sock.recv(1 << 16)
@@ -181,10 +215,12 @@ class DsmeClient:
                 continue
             except OSError as exc:
                 self.close()
-                raise ControllerError(f"lost the connection to {self.endpoint}: {_describe(exc)}") from None
+                raise ControllerError(f"lost the connection to {self.endpoint} while we waited for {waiting_for}: "
+                                      f"{_describe(exc)}") from None
             if not data:
                 self.close()
-                raise ControllerError(f"controller at {self.endpoint} closed the connection")
+                raise ControllerError(f"controller at {self.endpoint} closed the connection while we waited for "
+                                      f"{waiting_for}")
             self._buf.feed(data)
 
     def request(self, message: dict[str, Any], *, expect: Iterable[str] = (), timeout_s: float | None = None,
@@ -199,16 +235,21 @@ class DsmeClient:
         rid = self._new_id()
         message = {**message, "id": rid}
         self.send(message)
-        return self._reply_for(rid, expect=tuple(expect), timeout_s=timeout_s, also=set(also))
+        return self._reply_for(rid, expect=tuple(expect), timeout_s=timeout_s, also=set(also),
+                               what=str(message.get("type")))
 
     def _reply_for(self, rid: int, *, expect: tuple[str, ...], timeout_s: float | None,
-                   also: set[int]) -> dict[str, Any]:
-        deadline = time.monotonic() + (self.timeout_s if timeout_s is None else timeout_s)
+                   also: set[int], what: str = "a request") -> dict[str, Any]:
+        budget = self.timeout_s if timeout_s is None else timeout_s
+        deadline = time.monotonic() + budget
         while True:
-            msg = self.receive(max(0.001, deadline - time.monotonic()))
+            msg = self.receive(max(0.001, deadline - time.monotonic()), waiting_for=f"the reply to {what!r}",
+                               budget_s=budget)
             mid = msg.get("id")
             if msg["type"] == "error" and (mid == rid or mid in also or mid is None):
                 raise ControllerReplyError(msg)
+            if msg["type"] == "error":
+                continue  # an error for an earlier request nobody waits for any more
             if mid == rid:
                 if expect and msg["type"] not in expect:
                     raise ControllerError(f"controller at {self.endpoint} answered {msg['type']!r}, expected "
@@ -218,25 +259,68 @@ class DsmeClient:
                 self.events.append(msg)
 
     # -- commands ----------------------------------------------------------------------
-    def _transfer(self, plan: P.TransferPlan) -> dict[str, Any]:
+    def _refusal_so_far(self, ids: set[int]) -> None:
+        """Raise the controller's ``error`` to one of ``ids`` if one has arrived already (does not wait)."""
+        assert self._sock is not None
+        readable, _, _ = select.select([self._sock], [], [], 0)
+        if not readable:
+            return
+        try:
+            data = self._sock.recv(1 << 16)
+        except OSError as exc:
+            self.close()
+            raise ControllerError(f"lost the connection to {self.endpoint} during a transfer: "
+                                  f"{_describe(exc)}") from None
+        if not data:
+            self.close()
+            raise ControllerError(f"controller at {self.endpoint} closed the connection during a transfer")
+        self._buf.feed(data)
+        try:
+            while (msg := self._buf.next_message()) is not None:
+                if msg["type"] == "error" and (msg.get("id") in ids or msg.get("id") is None):
+                    raise ControllerReplyError(msg)
+                if msg["type"] in ("state", "done"):
+                    self.events.append(msg)
+        except P.ProtocolError as exc:
+            self.close()
+            raise ControllerError(f"controller at {self.endpoint} sent a bad frame during a transfer: "
+                                  f"{exc.message}") from None
+
+    def _transfer(self, plan: P.TransferPlan, fields: tuple[str, ...]) -> dict[str, Any]:
         self.request(plan.begin, expect=("ack",))
-        ids = []
-        for chunk in plan.chunks:
+        ids: set[int] = set()
+        for i, chunk in enumerate(plan.chunks):
             rid = self._new_id()
-            ids.append(rid)
+            ids.add(rid)
             self.send({**chunk, "id": rid})
-        return self.request(plan.end, expect=("loaded",), also=ids)
+            if i % 16 == 15:  # a refused chunk ends the transfer now, not after every byte was sent
+                self._refusal_so_far(ids)
+        return self._checked(self.request(plan.end, expect=("loaded",), also=ids), fields)
+
+    def _checked(self, reply: dict[str, Any], fields: Mapping[str, type] | Iterable[str]) -> dict[str, Any]:
+        """``reply`` when it has every field (of the given type); else a ControllerError naming the field."""
+        types = dict(fields) if isinstance(fields, Mapping) else dict.fromkeys(fields, object)
+        for name, kind in types.items():
+            value = reply.get(name)
+            if name not in reply or not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+                raise ControllerError(f"controller at {self.endpoint} answered {reply.get('type')!r} without "
+                                      f"{'a valid ' if name in reply else ''}{name!r}")
+        return reply
 
     def load_program(self, robot: str, name: str, parts: Mapping[str, bytes]) -> dict[str, Any]:
-        """Transfer a program (parts ``pgm``, ``rpy``, ``rule``) to ``robot``; returns ``loaded``."""
+        """Transfer a program (parts ``pgm``, ``rpy``, ``rule``) to ``robot``; returns ``loaded``
+        (``name``, ``sha256``, ``lines``)."""
         ordered = [(p, bytes(parts[p])) for p in P.PROGRAM_PARTS]
         tid = f"p{self._next_id}"
-        return self._transfer(P.transfer_messages("program", name, ordered, robot=robot, transfer=tid))
+        return self._transfer(P.transfer_messages("program", name, ordered, robot=robot, transfer=tid),
+                              ("name", "sha256", "lines"))
 
     def load_block(self, name: str, block_json: bytes) -> dict[str, Any]:
-        """Transfer the block geometry (JSON, see :func:`~olp_dsme_controller.touch.block_json`)."""
+        """Transfer the block geometry (JSON, see :func:`~olp_dsme_controller.touch.block_json`); returns
+        ``loaded`` (``name``, ``sha256``, ``meshes``, ``triangles``)."""
         tid = f"b{self._next_id}"
-        return self._transfer(P.transfer_messages("block", name, [("block", block_json)], transfer=tid))
+        return self._transfer(P.transfer_messages("block", name, [("block", block_json)], transfer=tid),
+                              ("name", "sha256", "meshes", "triangles"))
 
     def set_deviation(self, x_mm: float = 0.0, y_mm: float = 0.0, z_mm: float = 0.0,
                       rz_deg: float = 0.0) -> dict[str, Any]:
@@ -258,7 +342,7 @@ class DsmeClient:
         msg: dict[str, Any] = {"type": "status"}
         if robot is not None:
             msg["robot"] = robot
-        return self.request(msg, expect=("status",))
+        return self._checked(self.request(msg, expect=("status",)), ("state",) if robot is not None else ("robots",))
 
     def subscribe(self, robot: str) -> dict[str, Any]:
         return self.request({"type": "subscribe", "robot": robot}, expect=("subscribed",))
@@ -283,7 +367,7 @@ class DsmeClient:
                 raise ControllerError(f"robot {robot} on {self.endpoint} still running after {timeout_s:g} s")
             time.sleep(poll_s)
 
-    def trace(self, robot: str) -> dict[str, Any]:
+    def trace(self, robot: str, *, max_samples: int = MAX_TRACE_SAMPLES) -> dict[str, Any]:
         """The whole execution trace of the robot's last run, fetched part by part.
 
         Returns
@@ -292,11 +376,22 @@ class DsmeClient:
             ``robot``, ``model``, ``dt_s``, ``joint_names``, ``positions`` (n × dof, deg/mm),
             ``tcp`` (n × 6: x, y, z mm and roll, pitch, yaw deg in {W}), ``arc_on`` (n),
             ``line`` (n), ``state``.
+
+        Raises
+        ------
+        ControllerError
+            When a part lacks a field, its lists differ in length, or the trace announces
+            more than ``max_samples`` samples.
         """
         out: dict[str, Any] | None = None
         start = 0
         while True:
-            part = self.request({"type": "trace", "robot": robot, "start": start}, expect=("trace_part",))
+            part = self._checked(self.request({"type": "trace", "robot": robot, "start": start},
+                                              expect=("trace_part",)), TRACE_PART_FIELDS)
+            n = len(part["positions"])
+            if any(len(part[k]) != n for k in ("tcp", "arc_on", "line")) or part["total"] > max_samples:
+                raise ControllerError(f"controller at {self.endpoint} sent a trace part of robot {robot} with "
+                                      f"lists of different lengths or more than {max_samples} samples in all")
             if out is None:
                 out = {k: part[k] for k in ("robot", "model", "dt_s", "joint_names", "state", "run")}
                 out.update(positions=[], tcp=[], arc_on=[], line=[])
