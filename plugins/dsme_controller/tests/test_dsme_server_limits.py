@@ -336,3 +336,18 @@ def test_the_server_binds_loopback_unless_told_otherwise():
     with BackgroundEmulator([R1], gantry=GANTRY, speed=0) as emu:
         assert emu.host == "127.0.0.1"
         assert emu.call(lambda srv: srv.address[0]) == "127.0.0.1"
+
+
+def test_a_reply_over_the_frame_limit_becomes_an_error_and_the_connection_stays():
+    parts = {"pgm": b":W.pgm\n001 RHOME V=050.0(%) HF=1\n002 GMOVJ T01 V=040.0(%) PL=0\n003 END\n",
+             "rpy": b":W.rpy\nT01 = 180 0 0 1 1\n", "rule": b":W.rule\nT01 G52 1500.0 100.0 400.0\n"}
+    with BackgroundEmulator([R1], gantry=GANTRY, speed=0, limits=ServerLimits(max_frame_bytes=8192)) as emu, \
+            DsmeClient(emu.host, emu.port) as c:
+        c.load_program("R1", "W", parts)
+        c.start("R1")
+        assert c.wait_done("R1", timeout_s=60)["state"] == "done"
+        with pytest.raises(ControllerReplyError) as e:
+            c.request({"type": "trace", "robot": "R1", "count": 1500}, expect=("trace_part",))
+        assert e.value.code == P.E_TOO_LARGE and "over the frame limit of 8192 bytes" in str(e.value)
+        part = c.request({"type": "trace", "robot": "R1", "count": 10}, expect=("trace_part",))
+        assert len(part["positions"]) == 10 and part["total"] > 100

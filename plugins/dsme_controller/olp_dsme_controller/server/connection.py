@@ -111,12 +111,20 @@ class Connection:
 
     # -- writing -------------------------------------------------------------------------
     def _encode(self, message: dict[str, Any]) -> bytes:
+        """The frame of ``message``; an ``internal`` error frame when it cannot be encoded (a server
+        bug), a ``too_large`` one when it would exceed the frame limit a client accepts."""
+        kind = str(message.get("type"))[:40]
         try:
-            return P.encode_frame(message)
+            frame = P.encode_frame(message)
         except (TypeError, ValueError) as exc:  # a server bug: say so on the wire, not with a traceback
-            log.error("connection %s: cannot encode a %r reply: %s", self.peer, message.get("type"), exc)
-            return P.encode_frame(P.error_message(P.E_INTERNAL, f"the server could not encode its "
-                                                  f"{str(message.get('type'))[:40]!r} reply", request=message))
+            log.error("connection %s: cannot encode a %r reply: %s", self.peer, kind, exc)
+            return P.encode_frame(P.error_message(P.E_INTERNAL, f"the server could not encode its {kind!r} reply",
+                                                  request=message))
+        if len(frame) - P.HEADER_BYTES > self.limits.max_frame_bytes:
+            return P.encode_frame(P.error_message(
+                P.E_TOO_LARGE, f"the {kind!r} reply would be {len(frame) - P.HEADER_BYTES} bytes, over the frame "
+                f"limit of {self.limits.max_frame_bytes} bytes", request=message))
+        return frame
 
     async def send(self, message: dict[str, Any]) -> None:
         """Send one message; see :meth:`send_many`."""
