@@ -13,7 +13,7 @@ Modules, one concern each:
 - :mod:`.connection` — one connection: frames read within time bounds, replies written;
 - :mod:`.channel` — a robot's committed program and its run threads;
 - :mod:`.transfers` — ``load_begin``/``load_chunk``/``load_end``, memory bounds, commits off the loop;
-- :mod:`.requests` — start, stop, status, trace, subscriptions, set_deviation, ping, bye;
+- :mod:`.handlers` — start, stop, status, trace, subscriptions, set_deviation, ping, bye;
 - :mod:`.core` — :class:`EmulatorServer`: accepting, connection slots, handshake, dispatch;
 - :mod:`.background` — :class:`BackgroundEmulator`, the server on its own thread.
 """

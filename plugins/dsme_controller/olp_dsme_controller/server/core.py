@@ -1,7 +1,7 @@
 """The emulator server: robot channels behind an asyncio TCP server speaking ``olp-dsme/1``.
 
 Accepting (connection slots, eviction), the handshake, the request loop of a connection and
-the dispatch of requests to their handlers (:mod:`.transfers`, :mod:`.requests`). A protocol
+the dispatch of requests to their handlers (:mod:`.transfers`, :mod:`.handlers`). A protocol
 violation gets an ``error`` frame; only that connection is closed (when its byte stream
 cannot be trusted any more), the server keeps serving the others.
 """
@@ -14,7 +14,7 @@ import logging
 from typing import TYPE_CHECKING, Any, Awaitable, Callable
 
 from olp_dsme_controller import protocol as P
-from olp_dsme_controller.server import requests as R
+from olp_dsme_controller.server import handlers as R
 from olp_dsme_controller.server.channel import RobotChannel
 from olp_dsme_controller.server.connection import Connection
 from olp_dsme_controller.server.limits import ServerLimits, block_world_problem
