@@ -45,8 +45,9 @@ MAX_FRAME_BYTES = 1 << 20
 """Default bound on a frame's payload, bytes (1 MiB)."""
 CHUNK_BYTES = 48 * 1024
 """Raw bytes per ``load_chunk`` (base64 makes it 64 KiB on the wire)."""
-MAX_TRANSFER_BYTES = 32 << 20
-"""Default bound on the total size of one transfer, bytes (32 MiB)."""
+MAX_TRANSFER_BYTES = 16 << 20
+"""Default bound on the total size of one transfer of any kind, bytes (16 MiB; a program transfer
+is bounded to 2 MiB, see :mod:`olp_dsme_controller.server.limits`)."""
 TRACE_PART_SAMPLES = 1500
 """Samples per ``trace_part`` frame (well below :data:`MAX_FRAME_BYTES` for 10 axes)."""
 

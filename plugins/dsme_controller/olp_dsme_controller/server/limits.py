@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 MAX_PROGRAM_BYTES = 2 << 20
 """Default bound on a program transfer (the three parts together), bytes (2 MiB). The fr65 job
 program of one robot is 49 KB; parsing costs about 0.8 s and 35 MB of memory per MiB."""
-MAX_BLOCK_BYTES = 16 << 20
+MAX_BLOCK_BYTES = P.MAX_TRANSFER_BYTES
 """Default bound on a block transfer (its JSON), bytes (16 MiB; the fr65 block is about 0.4 MB)."""
 
 MAX_DEVIATION_MM = 1000.0
@@ -79,7 +79,7 @@ class ServerLimits:
     idle_timeout_s: float = 60.0
     frame_timeout_s: float = 10.0
     write_timeout_s: float = 10.0
-    max_transfer_bytes: int = MAX_BLOCK_BYTES
+    max_transfer_bytes: int = P.MAX_TRANSFER_BYTES
     max_program_bytes: int = MAX_PROGRAM_BYTES
     max_block_bytes: int = MAX_BLOCK_BYTES
     max_transfers: int = 4
