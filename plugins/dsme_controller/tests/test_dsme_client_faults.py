@@ -14,6 +14,8 @@ from typing import Callable
 import pytest
 
 from olp_core.context import StageContext
+from olp_core.stages import LinkInputs
+from olp_core.testing import link_inputs
 from olp_core.domain import Block, BlockGeometry, Mesh, ProgramSet, WrittenProgram
 from olp_core.domain.cell import Cell, Gantry, Placement, RobotMount, Zone
 from olp_core.errors import ControllerError
@@ -312,12 +314,13 @@ def test_a_controller_restarted_mid_run_is_reported_and_the_new_one_is_idle():
             assert again.status("R1")["state"] == "idle"  # the restart lost the program and its run
 
 
-def link_job(out: Path) -> tuple[StageContext, ProgramSet]:
-    """A stage context on CELL with a base plate, and the slow program written for R1 and R2."""
+def link_job(out: Path) -> tuple[StageContext, LinkInputs]:
+    """A stage context on CELL, and the link's inputs: a base plate and the slow program
+    written for R1 and R2."""
     plate = Mesh(name="base", vertices=[(0, -1000, 0), (6000, -1000, 0), (6000, 1000, 0), (0, 1000, 0)],
                  faces=[(0, 1, 2), (0, 2, 3)])
     ctx = StageContext(cell=CELL, out_dir=out, plugins=load_plugins())
-    ctx.state.read = Block(name="plate", geometry=BlockGeometry(meshes=[plate]))
+    block = Block(name="plate", geometry=BlockGeometry(meshes=[plate]))
     written = []
     for robot, dx in (("R1", 0.0), ("R2", 3000.0)):
         files = []
@@ -330,7 +333,7 @@ def link_job(out: Path) -> tuple[StageContext, ProgramSet]:
             path.write_text(text)
             files.append(ctx.relative(path))
         written.append(WrittenProgram(robot=robot, name=f"P_{robot}", files=files))
-    return ctx, ProgramSet(writer="dsme", neutral=[], written=written)
+    return ctx, link_inputs(ProgramSet(writer="dsme", neutral=[], written=written), block)
 
 
 def test_the_link_stage_reports_a_controller_that_goes_away_mid_run(tmp_path: Path):
@@ -343,7 +346,7 @@ def test_the_link_stage_reports_a_controller_that_goes_away_mid_run(tmp_path: Pa
     gone = threading.Timer(1.0, emu.stop)
     gone.start()
     try:
-        err, took = timed(lambda: link.send(programs, ctx))
+        err, took = timed(lambda: link.run(programs, ctx))
     finally:
         gone.join()
         emu.stop()
