@@ -42,7 +42,9 @@ def _check(ctx_inputs, check_options=None, **plan_options):
     block = Block(name="b")
     seam_set = SeamSet(block="b", classifier="test", seams=seams)
     seq = Sequence(sequencer="test", robots=[RobotSequence(robot=r, visits=v) for r, v in visits.items()])
-    plan = StandardPlanner(StandardPlanner.Options(**plan_options)).run(PlanInputs(block, seam_set, seq), ctx)
+    # the checker's own tests check an unverified plan (the planner's repair is tested in test_plan_repair.py)
+    plan = StandardPlanner(StandardPlanner.Options(**{"verify": False, **plan_options})).run(
+        PlanInputs(block, seam_set, seq), ctx)
     checker = KinematicChecker(check_options or KinematicChecker.Options(collision=False))
     return checker.run(CheckInputs(block, seam_set, seq, plan), ctx)
 

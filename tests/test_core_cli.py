@@ -41,7 +41,7 @@ def test_broken_job_exits_2_naming_key_and_line(toy_plugins, toy_job):
     toy_job.write_text(toy_job.read_text().replace("suffix: .txt", "sufix: .txt"))
     res = invoke(toy_plugins, "run", str(toy_job))
     assert res.exit_code == 2
-    assert f"{toy_job}:20: stages[4].options.sufix: unknown option" in res.stderr
+    assert f"{toy_job}:22: stages[4].options.sufix: unknown option" in res.stderr
     res = invoke(toy_plugins, "validate", str(toy_job))
     assert res.exit_code == 2 and "stages[4].options.sufix" in res.stderr
 

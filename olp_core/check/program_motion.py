@@ -475,14 +475,21 @@ def _entry_pose(steps, program) -> np.ndarray:
 
 def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.ndarray,
                    recorder: "TrajectoryRecorder", choices: "dict[str, SeamPlan] | None" = None,
-                   on_seam: "Callable[[int, int], None] | None" = None) -> dict[str, Any]:
+                   on_seam: "Callable[[int, int], None] | None" = None, *, q0: np.ndarray | None = None,
+                   after_seam: bool = False, first_line: int = 0) -> dict[str, Any]:
     """Simulate ``program`` from ``home`` into ``recorder``; with ``choices`` (seam id →
     the plan's :class:`~olp_core.domain.SeamPlan`) each seam is carried out as planned
     (:meth:`ProgramSimulator.plan_seam`) instead of chosen again. ``on_seam(done, total)``
     is called before the first seam and after each.
 
+    A part of a program (the planner simulates one seam visit at a time) continues a
+    recording: ``q0`` is the configuration the robot is in (default ``home``),
+    ``after_seam`` says it has just left a seam (the first via point is then above that
+    seam's retreat) and ``first_line`` is the number of the last line recorded so far.
+
     Returns ``{"labels": {line: (seam, label)}, "seams": [SeamResult], "contact_lines":
-    set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...]}``.
+    set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...],
+    "moves": {line: move}, "q": the final configuration}``.
     """
     pl = sim.planner
     labels: dict[int, tuple[str | None, str]] = {}
@@ -491,8 +498,8 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
     results: list[SeamResult] = []
     slowdowns: list[dict] = []
     weld_s = 0.0
-    line = 0
-    q = np.asarray(home, float)
+    line = first_line
+    q = np.asarray(home if q0 is None else q0, float)
 
     def add(move, label: str, seam: str | None, arc: bool = False) -> None:
         nonlocal line, q
@@ -508,7 +515,7 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
     total = sum(1 for kind, _ in blocks if kind == "seam")
     report = on_seam or (lambda done, n: None)
     report(0, total)
-    prev_seam_end: np.ndarray | None = None
+    prev_seam_end: np.ndarray | None = q if after_seam else None
     for bi, (kind, val) in enumerate(blocks):
         if kind == "home":
             add(pl.joint(q, home, val.speed_pct or 100.0), "home", None)
@@ -566,20 +573,23 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
                     weld_s += m.move.duration_s
             prev_seam_end = q
     return {"labels": labels, "seams": results, "contact_lines": contact, "weld_s": weld_s,
-            "slowdowns": slowdowns, "moves": moves}
+            "slowdowns": slowdowns, "moves": moves, "q": q}
 
 
-def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0.005) -> np.ndarray:
+def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0.005,
+                         first_sample: int = 0) -> np.ndarray:
     """TCP poses (K, 4, 4) in {W}, mm, of a recorded trajectory's samples that belong to
     Cartesian moves (from each move's own path: no FK), NaN elsewhere.
 
     ``moves`` maps program line → the move recorded on it; sample k holds the setpoint of
-    tick ``floor(k·dt / 5 ms)`` (:class:`~olp_core.motion.planner.TrajectoryRecorder`)."""
+    tick ``floor(k·dt / 5 ms)`` (:class:`~olp_core.motion.planner.TrajectoryRecorder`);
+    ``first_sample`` is the number of ``traj``'s first sample in the whole recording
+    (``traj`` a part of it)."""
     k = len(traj.positions)
     out = np.full((k, 4, 4), np.nan)
     line = np.asarray(traj.line, int)
     t0 = {int(seg.line): float(seg.t0_s) for seg in traj.segments}
-    ticks = np.floor(np.arange(k) * traj.dt_s / interpolation_s + 1e-9) * interpolation_s
+    ticks = np.floor((np.arange(k) + first_sample) * traj.dt_s / interpolation_s + 1e-9) * interpolation_s
     for ln, mv in moves.items():
         if not hasattr(mv, "poses_at_s") or ln not in t0:
             continue

@@ -76,6 +76,12 @@ class SeamPlan(_Frozen):
     touch: bool = False
     candidates_tried: int = 0
     issues: list[str] = Field(default_factory=list)
+    attitude: str | None = None
+    """The torch attitude and via height the visit was planned with, relative to the
+    classifier's (``nominal``, ``roll +60°, work -10°``, ``via +300 mm``); None when the
+    plan was not verified for collisions."""
+    attempts: int = 0
+    """How many attitudes were tried before this one passed (0: not verified)."""
 
 
 class RobotPlan(_Frozen):

@@ -143,6 +143,31 @@ class TrajectoryRecorder:
         self.segments.append(TrajectorySegment(line=line, kind=move.kind, seam=seam, t0_s=round(t0, 6),
                                                t1_s=round(self.time_s, 6)))
 
+    def mark(self) -> tuple:
+        """The recording so far, for :meth:`rollback` and :meth:`sampled_since`."""
+        return (self.steps, self._next, len(self._q), len(self.segments), self.q.copy())
+
+    def rollback(self, mark: tuple) -> None:
+        """Forget every move added since :meth:`mark` returned ``mark``."""
+        self.steps, self._next, n, m, q = mark
+        del self._q[n:], self._arc[n:], self._line[n:], self.segments[m:]
+        self.q = q.copy()
+
+    def samples_before(self, mark: tuple) -> int:
+        """How many samples were recorded when :meth:`mark` returned ``mark``."""
+        return int(sum(len(x) for x in self._q[: mark[2]]))
+
+    def sampled_since(self, mark: tuple, robot: str, model: str, kin) -> "SampledTrajectory":
+        """The samples recorded since ``mark`` (with their segments) as :meth:`sampled` gives them."""
+        from olp_core.motion.io import SampledTrajectory
+
+        n, m = mark[2], mark[3]
+        pos = np.concatenate(self._q[n:], axis=0) if len(self._q) > n else np.zeros((0, len(self.q)))
+        arc = np.concatenate(self._arc[n:]) if len(self._arc) > n else np.zeros(0, bool)
+        line = np.concatenate(self._line[n:]).astype(np.int64) if len(self._line) > n else np.zeros(0, np.int64)
+        return SampledTrajectory(robot, model, list(kin.robot.joint_names), kin.to_urdf(pos), arc, line,
+                                 self.sample_dt, list(self.segments[m:]))
+
     def positions(self) -> np.ndarray:
         """Sampled controller values (K, n)."""
         return np.concatenate(self._q, axis=0)

@@ -8,6 +8,29 @@ from olp_core.domain.plan import MotionSettings
 from olp_core.stages import Options
 
 
+class TorchWindow(Options):
+    """The freedoms the planner may use where a seam's nominal torch attitude collides
+    (degrees, mm; :mod:`olp_core.plan.torch_variants`): roll about the wire axis, the
+    welding procedure's work-angle and travel-angle windows, extra via heights."""
+
+    roll_step_deg: float = Field(30.0, gt=0, le=180, description="roll about the torch's wire axis in steps of, deg")
+    roll_limit_deg: float = Field(180.0, ge=0, le=180, description="roll at most this far either way, deg")
+    work_window_deg: float = Field(15.0, ge=0, le=45, description="work angle within ± this of the nominal "
+                                   "(e.g. 45° ± 15° on a fillet), deg")
+    work_step_deg: float = Field(7.5, gt=0, description="work angle in steps of, deg")
+    travel_window_deg: tuple[float, float] = Field((-5.0, 20.0), description="travel angle (push positive, "
+                                                   "drag negative) within, deg")
+    travel_step_deg: float = Field(10.0, gt=0, description="travel angle in steps of, deg")
+    max_variants: int = Field(24, ge=1, le=2000, description="most attitudes tried per seam visit")
+
+    @model_validator(mode="after")
+    def _window(self) -> "TorchWindow":
+        lo, hi = self.travel_window_deg
+        if not (-45.0 <= lo <= 0.0 <= hi <= 45.0):
+            raise ValueError(f"travel_window_deg ({lo}, {hi}) must hold 0 and lie within -45..45 deg")
+        return self
+
+
 class PlanOptions(Options):
     """Options of the planner (mm, mm/s, % of maximum joint speed, degrees); ``motion``: how
     motion is planned and simulated to choose each seam's gantry station and IK branch."""
@@ -37,6 +60,8 @@ class PlanOptions(Options):
                                    "plates the via height clears (needs the block), mm")
     motion: MotionSettings = Field(default_factory=MotionSettings, description="how motion is planned and "
                                    "simulated to choose each seam's gantry station and IK branch")
+    via_lifts_mm: list[float] = Field(default_factory=lambda: [300.0], description="extra heights of the via "
+                                      "points tried around a visit that collides, mm")
 
     @model_validator(mode="after")
     def _reachable(self) -> "PlanOptions":

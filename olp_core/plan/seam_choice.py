@@ -21,7 +21,8 @@ if TYPE_CHECKING:
     from olp_core.robots import RobotModel
 
 
-def _seam_plan(res: "SeamResult", reversed_: bool, touched: bool) -> SeamPlan:
+def seam_plan_of_result(res: "SeamResult", reversed_: bool, touched: bool) -> SeamPlan:
+    """The plan's :class:`SeamPlan` of a simulated seam visit (``touched``: it touch-senses)."""
     station = res.gantry.get("station")
     heading = res.gantry.get("heading_deg")
     issues = [f"{point}: {e.reason}: {e}" for point, e in res.issues]
@@ -53,4 +54,4 @@ def seam_plans_of_program(program: "NeutralProgram", seams: dict[str, "Seam"], r
     home = sim.solver.home()
     out = record_program(sim, program, np.asarray(home, float), TrajectoryRecorder(home), on_seam=on_seam)
     touched = {st.seam for st in program.steps if st.kind == "touch"}
-    return [_seam_plan(res, reversed_.get(res.seam, False), res.seam in touched) for res in out["seams"]]
+    return [seam_plan_of_result(res, reversed_.get(res.seam, False), res.seam in touched) for res in out["seams"]]

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from pydantic import Field
 
 from olp_core.domain.plan import Plan, RobotPlan
-from olp_core.plan.options import PlanOptions
+from olp_core.plan.options import PlanOptions, TorchWindow
 from olp_core.stages import Planner
 
 if TYPE_CHECKING:
@@ -30,6 +30,14 @@ class StandardPlanner(Planner):
     class Options(PlanOptions):
         choose_configurations: bool = Field(True, description="simulate each robot's program to fix every seam's "
                                             "gantry station and IK branch in the plan")
+        verify: bool = Field(True, description="plan, verify and repair each seam visit: keep the first torch "
+                             "attitude whose visit is reachable and free of collisions with the block and the "
+                             "robot itself on every 16 ms sample; seams no attitude makes safe go on the "
+                             "manual-welding list (off: the nominal attitude, unverified)")
+        collision_margin_mm: float = Field(1.0, ge=0, description="distance kept from the plates and the robot's "
+                                           "own links while verifying, mm (as the check stage's)")
+        torch_window: TorchWindow = Field(default_factory=TorchWindow, description="the freedoms tried where "
+                                          "the nominal attitude collides")
 
     def run(self, inputs: "PlanInputs", ctx: "StageContext") -> Plan:
         from olp_core.check.program_motion import without_final_home
@@ -38,6 +46,10 @@ class StandardPlanner(Planner):
 
         o = self.options
         block, seams, sequence = inputs.block, inputs.seams, inputs.sequence
+        if o.verify and o.choose_configurations:
+            from olp_core.plan.verified import verified_plan
+
+            return verified_plan(block, seams, sequence, ctx, o)
         steps = plan_programs(seams, sequence, ctx.cell, block.name, o, block=block)
         for s in steps.skipped:
             ctx.warn(f"seam {s.seam} ({s.robot}): not programmed: {s.reason}")

@@ -90,8 +90,12 @@ def path_role(i: int, n: int, tp: TeachingPoint) -> str:
     return "mid" if tp.role == "mid" else "end"
 
 
-def _plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | None, pts: ProgramPoints,
-                steps: list[Step], o: PlanOptions, boxes=(), rays=None) -> tuple[TeachingPoint, str | None]:
+def plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | None, pts: ProgramPoints,
+               steps: list[Step], o: PlanOptions, boxes=(), rays=None) -> tuple[TeachingPoint, str | None]:
+    """Append the steps of one visit of ``seam`` (the module's step pattern) to ``steps``,
+    naming its points in ``pts``; ``prev`` is the previous visit's seam and retreat point.
+    Returns this visit's retreat point and why it is not touch-sensed (None: it is, or
+    its class is not)."""
     path = weld_path_of_visit(seam, reversed_)
     approach, retreat = (seam.retreat, seam.approach) if reversed_ else (seam.approach, seam.retreat)
     sid = seam.id
@@ -190,7 +194,7 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
                 skipped.append(SkippedSeam(seam=seam.id, robot=rs.robot,
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
                 continue
-            retreat, problem = _plan_visit(seam, visit.reversed, prev, pts, steps, o, boxes, rays)
+            retreat, problem = plan_visit(seam, visit.reversed, prev, pts, steps, o, boxes, rays)
             if problem is not None:
                 untouched.append(SkippedSeam(seam=seam.id, robot=rs.robot, reason=problem))
             prev = (seam, retreat)

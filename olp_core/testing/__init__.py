@@ -137,6 +137,8 @@ stages:
     use: as-read
   - stage: plan
     use: standard
+    options:
+      verify: false   # the one-joint toy arm reaches no seam: the core's tests need programs, not verified ones
   - stage: write
     use: toy
     options:

@@ -1,0 +1,84 @@
+"""The standard planner's verified plan: every robot's program built visit by visit with
+:func:`olp_core.plan.repair.collision_free_program`, seams no attitude makes safe on the
+manual-welding list (:attr:`~olp_core.domain.Plan.skipped`)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from olp_core.domain.plan import Plan, RobotPlan
+from olp_core.errors import UserInputError
+
+if TYPE_CHECKING:
+    from olp_core.context import StageContext
+    from olp_core.domain import Block, SeamSet, Sequence
+    from olp_core.plan.standard import StandardPlanner
+
+
+def _world(block: "Block", ctx: "StageContext"):
+    """The collision world of the cell and block, or None without python-fcl."""
+    if not block.geometry.meshes:
+        return None
+    try:
+        from olp_core.collision import CollisionWorld
+    except ImportError:
+        return None
+    return CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model)
+
+
+def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "StageContext",
+                  o: "StandardPlanner.Options") -> Plan:
+    """The plan of ``sequence`` on ``ctx.cell`` with every visit verified and repaired."""
+    from olp_core.plan.repair import VisitSweeper, collision_free_program
+    from olp_core.plan.torch_variants import torch_variants
+    from olp_core.plan.vias import plate_boxes_from_block
+    from olp_core.simulate import robot_simulator
+
+    cell = ctx.cell
+    by_id = seams.by_id()
+    names = {r.name for r in cell.robots}
+    boxes = plate_boxes_from_block(block, cell)
+    rays = None
+    if block.geometry.meshes and o.touch:
+        from olp_core.geometry.raycast import BlockRays
+
+        rays = BlockRays.from_block(block, cell.placement)
+    world = _world(block, ctx)
+    if world is None:
+        ctx.warn("plan: visits verified for reachability only (no block geometry, or python-fcl missing): "
+                 "collisions are not avoided")
+    w = o.torch_window
+    variants = torch_variants(roll_step_deg=w.roll_step_deg, roll_limit_deg=w.roll_limit_deg,
+                              work_window_deg=w.work_window_deg, work_step_deg=w.work_step_deg,
+                              travel_window_deg=w.travel_window_deg, travel_step_deg=w.travel_step_deg,
+                              lifts_mm=o.via_lifts_mm, max_variants=w.max_variants)
+    robots, skipped, untouched = [], [], []
+    for rs in sequence.robots:
+        if rs.robot not in names:
+            raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(names))}")
+        visits = []
+        for v in rs.visits:
+            if v.seam not in by_id:
+                raise UserInputError(f"sequence of robot {rs.robot} names seam {v.seam!r}, "
+                                     f"which the seam set of block {seams.block!r} lacks")
+            visits.append((by_id[v.seam], v.reversed))
+        mount = cell.robot(rs.robot)
+        model = ctx.robot_model(mount.model)
+        sim = robot_simulator(model, mount, cell, o.motion, by_id)
+        sweeper = None if world is None else VisitSweeper(world, rs.robot, sim.solver.kin, mount.model,
+                                                          o.collision_margin_mm)
+        rep = collision_free_program(
+            rs.robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
+            on_seam=lambda done, total, r=rs.robot: ctx.progress(f"{r}: seams", done, total))
+        for s in rep.skipped:
+            ctx.warn(f"seam {s.seam} ({s.robot}): on the manual-welding list: {s.reason}")
+        for s in rep.untouched:
+            ctx.warn(f"seam {s.seam} ({s.robot}): welded without touch sensing: {s.reason}")
+        if rep.closing_problem:
+            ctx.warn(f"{rs.robot}: {rep.closing_problem}")
+        skipped += rep.skipped
+        untouched += rep.untouched
+        if rep.program is not None:
+            robots.append(RobotPlan(robot=rs.robot, program=rep.program, seams=rep.seams))
+    return Plan(planner="standard", block=block.name, robots=robots, skipped=skipped, untouched=untouched,
+                motion=o.motion)

@@ -1,0 +1,118 @@
+"""Plan → verify → repair (olp_core.plan.repair): a floor robot beside walls and slots.
+
+A FANUC M-6iB with the 22° gooseneck torch stands at the origin (base 450 mm up) over a
+floor plate; a seam runs along Y at x = 800 mm with the torch straight down. Walls and
+slots are plates placed beside it. Every kept visit is then verified by the check stage
+(the same simulation and sweep): zero collisions by construction.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from olp_core.check.kinematic import KinematicChecker
+from olp_core.context import StageContext
+from olp_core.domain import (Block, BlockGeometry, Cell, GeometryClass, Mesh, RobotMount, RobotSequence, Seam,
+                             SeamSet, SeamVisit, Sequence, TeachingPoint)
+from olp_core.geometry.rotations import matrix_from_rpy_deg
+from olp_core.plan.standard import StandardPlanner
+from olp_core.plugins import load_plugins
+from olp_core.stages import CheckInputs, PlanInputs
+
+pytest.importorskip("fcl")
+
+FLOOR = (-2000.0, -2000.0, -20.0), (2000.0, 2000.0, 0.0)
+
+
+def _box(name: str, lo, hi) -> Mesh:
+    x0, y0, z0 = lo
+    x1, y1, z1 = hi
+    v = [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0), (x0, y0, z1), (x1, y0, z1), (x1, y1, z1),
+         (x0, y1, z1)]
+    f = [(0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4), (1, 2, 6), (1, 6, 5), (2, 3, 7),
+         (2, 7, 6), (3, 0, 4), (3, 4, 7)]
+    return Mesh(name=name, vertices=v, faces=f)
+
+
+def _seam(sid: str, start, end, rpy=(180.0, 0.0, 0.0)) -> Seam:
+    z = matrix_from_rpy_deg(*rpy)[:, 2]
+    tp = lambda role, p: TeachingPoint(role=role, position=tuple(float(c) for c in p), rpy_deg=rpy)  # noqa: E731
+    return Seam(id=sid, joint="J-1", position="H", geometry_class=GeometryClass.HORIZONTAL_LINE,
+                length_mm=float(np.linalg.norm(np.subtract(end, start))), thickness_mm=12.0, torch=tuple(z),
+                points=[tp("start", start), tp("end", end)], approach=tp("approach", np.subtract(start, 100 * z)),
+                retreat=tp("retreat", np.subtract(end, 100 * z)))
+
+
+SEAM = _seam("W-1", (800.0, -150.0, 0.0), (800.0, 150.0, 0.0))
+
+
+def _run(tmp_path: Path, seams: list[Seam], plates: list[Mesh], **plan_options):
+    cell = Cell(robots=[RobotMount(name="R1", model="fanuc_m6ib", base=(0.0, 0.0, 450.0, 0.0))])
+    ctx = StageContext(cell=cell, out_dir=tmp_path, plugins=load_plugins())
+    block = Block(name="b", geometry=BlockGeometry(meshes=[_box("FLOOR", *FLOOR), *plates]))
+    ss = SeamSet(block="b", classifier="test", seams=seams)
+    seq = Sequence(sequencer="test", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam=s.id) for s in seams])])
+    plan = StandardPlanner(StandardPlanner.Options(touch=False, **plan_options)).run(PlanInputs(block, ss, seq), ctx)
+    check = KinematicChecker(KinematicChecker.Options(trajectory="none")).run(CheckInputs(block, ss, seq, plan), ctx)
+    return plan, check, ctx
+
+
+def _kept(plan) -> dict[str, str]:
+    return {s.seam: s.attitude for r in plan.robots for s in r.seams}
+
+
+def test_a_free_seam_keeps_its_nominal_attitude(tmp_path):
+    plan, check, _ = _run(tmp_path, [SEAM], [])
+    assert _kept(plan) == {"W-1": "nominal"} and plan.skipped == []
+    assert plan.robots[0].seams[0].attempts == 1
+    assert check.robots[0].collisions == [] and check.robots[0].unreachable == []
+
+
+def test_a_wall_beside_the_seam_is_cleared_by_rolling_the_torch(tmp_path):
+    # a 400 mm wall 130 mm from the seam on the robot's side: the nominal wrist hits it
+    wall = _box("WALL", (650.0, -400.0, 0.0), (670.0, 400.0, 400.0))
+    nominal, nominal_check, _ = _run(tmp_path / "a", [SEAM], [wall], verify=False)
+    assert any("WALL" in c.detail for c in nominal_check.robots[0].collisions)
+    plan, check, _ = _run(tmp_path / "b", [SEAM], [wall])
+    sp = plan.robots[0].seams[0]
+    assert sp.attitude.startswith("roll ") and "work" not in sp.attitude and sp.attempts >= 2
+    assert check.robots[0].collisions == [] and check.robots[0].unreachable == []
+    # the weld points stay where they are; only their orientation turned about the torch axis
+    pts = {p.role: p for p in plan.robots[0].program.points if p.seam == "W-1"}
+    assert pts["start"].position == SEAM.points[0].position
+    z_new = matrix_from_rpy_deg(*pts["start"].rpy_deg)[:, 2]
+    np.testing.assert_allclose(z_new, [0.0, 0.0, -1.0], atol=2e-3)
+
+
+def test_a_seam_in_a_slot_goes_on_the_manual_list(tmp_path):
+    # walls 30 mm either side of the seam, 500 mm high: no attitude gets the torch in
+    walls = [_box("SLOT-A", (750.0, -400.0, 0.0), (770.0, 400.0, 500.0)),
+             _box("SLOT-B", (830.0, -400.0, 0.0), (850.0, 400.0, 500.0))]
+    other = _seam("W-2", (600.0, 500.0, 0.0), (600.0, 700.0, 0.0))
+    plan, check, _ = _run(tmp_path, [SEAM, other], walls, torch_window={"max_variants": 12})
+    assert _kept(plan) == {"W-2": "nominal"}
+    [skip] = plan.skipped
+    assert skip.seam == "W-1" and skip.robot == "R1"
+    assert "among 12 tried" in skip.reason and "SLOT-" in skip.reason
+    # never programmed: no step of the program names it, and the check finds nothing
+    assert all(st.seam != "W-1" for st in plan.robots[0].program.steps)
+    assert check.robots[0].collisions == [] and check.robots[0].unreachable == []
+
+
+def test_a_seam_out_of_reach_goes_on_the_manual_list(tmp_path):
+    far = _seam("W-9", (4000.0, 0.0, 0.0), (4100.0, 0.0, 0.0))
+    plan, check, _ = _run(tmp_path, [SEAM, far], [], torch_window={"max_variants": 4})
+    assert _kept(plan) == {"W-1": "nominal"}
+    [skip] = plan.skipped
+    assert skip.seam == "W-9" and "out of reach" in skip.reason
+    assert check.robots[0].unreachable == [] and check.robots[0].collisions == []
+
+
+def test_the_verified_plan_is_deterministic(tmp_path):
+    wall = _box("WALL", (650.0, -400.0, 0.0), (670.0, 400.0, 400.0))
+    a, _, _ = _run(tmp_path / "a", [SEAM], [wall])
+    b, _, _ = _run(tmp_path / "b", [SEAM], [wall])
+    assert a.model_dump_json() == b.model_dump_json()
