@@ -92,11 +92,11 @@ def test_a_seam_in_a_slot_goes_on_the_manual_list(tmp_path):
     walls = [_box("SLOT-A", (750.0, -400.0, 0.0), (770.0, 400.0, 500.0)),
              _box("SLOT-B", (830.0, -400.0, 0.0), (850.0, 400.0, 500.0))]
     other = _seam("W-2", (600.0, 500.0, 0.0), (600.0, 700.0, 0.0))
-    plan, check, _ = _run(tmp_path, [SEAM, other], walls, torch_window={"max_variants": 12})
+    plan, check, _ = _run(tmp_path, [SEAM, other], walls, torch_window={"max_variants": 12, "alternatives": 2})
     assert _kept(plan) == {"W-2": "nominal"}
     [skip] = plan.skipped
     assert skip.seam == "W-1" and skip.robot == "R1"
-    assert "among 12 tried" in skip.reason and "SLOT-" in skip.reason
+    assert "among 24 tried" in skip.reason and "SLOT-" in skip.reason
     # never programmed: no step of the program names it, and the check finds nothing
     assert all(st.seam != "W-1" for st in plan.robots[0].program.steps)
     assert check.robots[0].collisions == [] and check.robots[0].unreachable == []

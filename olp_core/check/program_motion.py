@@ -49,7 +49,7 @@ re-exports its public names.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, Iterator
 
 import numpy as np
 
@@ -98,6 +98,8 @@ class SeamResult:
     (track), ``{}`` (floor)."""
     rule: tuple[float, float] | None = None
     """(standoff, height) mm of the station rule the seam was planned with (gantry robots)."""
+    alternative: int = 1
+    """Which of :meth:`ProgramSimulator.seam_alternatives` this is (1: the first)."""
 
 
 def blocks_of_program(program: "NeutralProgram") -> list[tuple[str, Any]]:
@@ -286,37 +288,62 @@ class ProgramSimulator:
         return out, done, None
 
     def plan_seam(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray,
-                  choice: "SeamPlan | None" = None) -> SeamResult:
+                  choice: "SeamPlan | SeamResult | None" = None, alternative: int = 1) -> SeamResult:
         """Choose the gantry mode and the approach configuration for one seam block
         (``steps[0]`` is the ``move_joint`` to the approach) and plan its moves.
+
+        The choice is the ``alternative``-th (1: the first) of :meth:`seam_alternatives`;
+        when there are fewer, the seam is reported as no candidate could weld it.
 
         With ``choice`` (a :class:`~olp_core.domain.SeamPlan` of the plan stage) of mode
         ``hold``/``track``/``floor`` nothing is chosen: the seam's moves are planned from
         the chosen station rule, gantry values and approach configuration; when they fail
-        the seam is reported as no candidate could weld it (a plan that does not verify)."""
+        the seam is reported as no candidate could weld it (a plan that does not verify).
+        A :class:`SeamResult` (the planner's own simulation of the choice) is taken as it is."""
+        if isinstance(choice, SeamResult):
+            return choice
         if choice is not None and choice.mode in ("hold", "track", "floor"):
             return self._replay(seam_id, steps, program, q_ref, choice)
+        state: dict = {}
+        for k, res in enumerate(self.seam_alternatives(seam_id, steps, program, q_ref, state=state), start=1):
+            if k >= alternative:
+                return res
+        return self._fallback(seam_id, steps, program, q_ref, state.get("best"), state.get("tried", 0))
+
+    def seam_alternatives(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray, *,
+                          state: dict | None = None) -> Iterator[SeamResult]:
+        """Every way to weld one seam block from one configuration, in the controller's
+        order: per station rule (:meth:`station_rules`), ``hold`` before ``track``, the
+        approach configurations nearest ``q_ref`` first (at most ``max_candidates`` per
+        mode); each a :class:`SeamResult` whose moves all stay inside the joint limits,
+        away from singularities and without branch jumps, numbered by
+        ``SeamResult.alternative`` (1, 2, …). ``state`` receives ``best`` (the attempt that
+        got farthest) and ``tried`` for :meth:`plan_seam`'s report of a seam none welds."""
         app = program.point(steps[0].point)
         t_app = pose_of_point(app)
-        best: tuple[int, UnreachableError, str, np.ndarray] | None = None
-        tried = 0
+        st = state if state is not None else {}
+        st.setdefault("best", None)
+        st.setdefault("tried", 0)
         names = _PointNames(self.seams.get(seam_id))
-        pts = [program.point(st.point) for st in steps if st.point is not None]
+        pts = [program.point(x.point) for x in steps if x.point is not None]
         poses = np.array([pose_of_point(p) for p in pts])
         rules = self.station_rules() if self.solver.gantry is not None else [None]
-        try:
-            for rule in rules:
+        k = 0
+        for rule in rules:
+            try:
                 if rule is not None:
                     self.solver.gantry = rule
-                for mode, gantry in self._station_modes(seam_id, steps, program, q_ref):
-                    res, best, tried = self._try_mode(seam_id, steps, program, q_ref, t_app, mode, gantry, pts,
-                                                      poses, names, best, tried)
-                    if res is not None:
-                        return res
-        finally:
-            if self.base_rule is not None:
-                self.solver.gantry = self.base_rule
-        return self._fallback(seam_id, steps, program, q_ref, best, tried)
+                modes = self._station_modes(seam_id, steps, program, q_ref)
+            finally:
+                if self.base_rule is not None:
+                    self.solver.gantry = self.base_rule
+            for mode, gantry in modes:
+                it = self._mode_results(seam_id, steps, program, q_ref, t_app, mode, gantry, pts, poses, names, st,
+                                        rule)
+                for res in it:
+                    k += 1
+                    res.alternative = k
+                    yield res
 
     def _replay(self, seam_id, steps, program, q_ref, choice: "SeamPlan") -> SeamResult:
         """The seam's moves from the plan's choice (see :meth:`plan_seam`)."""
@@ -341,29 +368,48 @@ class ProgramSimulator:
             return SeamResult(seam_id, motions, choice.mode, q0)
         return self._fallback(seam_id, steps, program, q_ref, (done, err, choice.mode, q0), 0)
 
-    def _try_mode(self, seam_id, steps, program, q_ref, t_app, mode, gantry, pts, poses, names, best, tried):
-        """Try one gantry mode: every point solvable, then the approach candidates in turn."""
-        # every teaching point must have a solution with this gantry mode at all
-        _, errs = self.solver.solve_chain(poses, q_ref, **gantry)
-        bad = [i for i, e in enumerate(errs) if e is not None]
-        if bad:
-            if best is None:
-                e = errs[bad[0]]
-                e.names = (names.of(pts[max(0, bad[0] - 1)]), names.of(pts[bad[0]]))  # type: ignore[attr-defined]
-                best = (-1, e, mode, q_ref)
-            return None, best, tried
-        cands = self._approach_candidates(t_app, gantry, q_ref)
+    def _mode_results(self, seam_id, steps, program, q_ref, t_app, mode, gantry, pts, poses, names, st, rule
+                      ) -> Iterator[SeamResult]:
+        """One gantry mode under station ``rule``: every point solvable, then each approach
+        candidate that welds the whole seam (``st`` keeps the best failure and the count)."""
+        def on_rule():
+            if rule is not None:
+                self.solver.gantry = rule
+
+        def off_rule():
+            if self.base_rule is not None:
+                self.solver.gantry = self.base_rule
+
+        try:
+            on_rule()
+            # every teaching point must have a solution with this gantry mode at all
+            _, errs = self.solver.solve_chain(poses, q_ref, **gantry)
+            bad = [i for i, e in enumerate(errs) if e is not None]
+            if bad:
+                if st["best"] is None:
+                    e = errs[bad[0]]
+                    e.names = (names.of(pts[max(0, bad[0] - 1)]), names.of(pts[bad[0]]))  # type: ignore[attr-defined]
+                    st["best"] = (-1, e, mode, q_ref)
+                return
+            cands = self._approach_candidates(t_app, gantry, q_ref)
+        finally:
+            off_rule()
         for q0 in cands:
-            tried += 1
-            motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
-            if err is None:
+            st["tried"] += 1
+            try:
+                on_rule()
+                motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
                 g = self.solver.gantry
-                rule = None if g is None else (float(g.standoff_mm), float(g.height_mm))
-                return SeamResult(seam_id, motions, mode, q0, candidates_tried=tried, gantry=dict(gantry),
-                                  rule=rule), best, tried
+            finally:
+                off_rule()
+            if err is None:
+                rule_mm = None if g is None else (float(g.standoff_mm), float(g.height_mm))
+                yield SeamResult(seam_id, motions, mode, q0, candidates_tried=st["tried"], gantry=dict(gantry),
+                                 rule=rule_mm)
+                continue
+            best = st["best"]
             if best is None or done > best[0]:
-                best = (done, err, mode, q0)
-        return None, best, tried
+                st["best"] = (done, err, mode, q0)
 
     def _fallback(self, seam_id, steps, program, q_ref, best, tried) -> SeamResult:
         """No candidate welds the whole seam: report, then simulate with the station

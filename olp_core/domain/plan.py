@@ -82,6 +82,13 @@ class SeamPlan(_Frozen):
     plan was not verified for collisions."""
     attempts: int = 0
     """How many attitudes were tried before this one passed (0: not verified)."""
+    alternative: int = Field(1, ge=1)
+    """Which of the simulator's ways to weld the seam from one configuration this is, in
+    its order (:meth:`~olp_core.simulate.ProgramSimulator.seam_alternatives`: station
+    rules, ``hold`` before ``track``, IK candidates nearest the arriving configuration
+    first); 1, the first, is what a controller choosing by the same rule takes. A writer
+    whose language carries a configuration writes it (the DSME ``.rpy`` flag of the
+    seam's approach point)."""
 
 
 class RobotPlan(_Frozen):

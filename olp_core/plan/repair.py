@@ -44,9 +44,11 @@ OK_MODES = ("hold", "track", "floor")
 
 @dataclass
 class VisitAttempt:
-    """One variant tried for a visit: ``problem`` None when it passed."""
+    """One attempt at a visit: a torch variant and the simulator's ``alternative``-th way
+    to weld it (0: none welds the whole seam); ``problem`` None when it passed."""
 
     variant: TorchVariant
+    alternative: int
     problem: str | None
 
 
@@ -120,23 +122,27 @@ def _restore(pts: "ProgramPoints", snap: tuple[int, dict]) -> None:
     pts._index = index
 
 
-def _mode_problem(res: Any) -> str | None:
-    if res.mode in OK_MODES:
-        return None
-    if res.issues:
-        point, e = res.issues[0]
-        return f"{res.mode}: {point}: {e}"
-    return f"{res.mode}: no configuration welds the whole seam"
+def _unweldable(state: dict) -> str:
+    """Why no configuration welds the whole seam, from the attempt that got farthest."""
+    best = state.get("best")
+    if best is None:
+        return "no configuration at the approach point can start the seam"
+    done, err, mode, _ = best
+    a, b = getattr(err, "names", ("?", "?"))
+    return f"{'not every point is reachable' if done < 0 else 'the path breaks off'} ({mode}): path:{a}-{b}: {err}"
 
 
 def collision_free_program(
     robot: str, visits: list[tuple["Seam", bool]], o: "PlanOptions", sim: "ProgramSimulator",
     sweeper: VisitSweeper | None, variants: list[TorchVariant], block_name: str, *, boxes=(), rays=None,
-    on_seam: Callable[[int, int], None] | None = None,
+    max_alternatives: int = 4, max_attempts: int = 48, on_seam: Callable[[int, int], None] | None = None,
 ) -> RobotRepair:
     """The program of ``robot`` for ``visits`` (seam, reversed) in order, each visit with
-    the first of ``variants`` that the simulator can weld from one configuration and
-    ``sweeper`` finds free of collisions (``sweeper`` None: reachability only).
+    the first of ``variants`` and of the simulator's ways to weld it from one
+    configuration (:meth:`~olp_core.simulate.ProgramSimulator.seam_alternatives`: station
+    rule, gantry mode, IK branch; at most ``max_alternatives`` per variant) that
+    ``sweeper`` finds free of collisions (``sweeper`` None: reachability only); at most
+    ``max_attempts`` per visit.
 
     ``boxes``/``rays``: the plates for the via heights and touch pairs
     (:func:`olp_core.plan.steps.plan_visit`). Case-3 seams (seed 1) are skipped untried."""
@@ -144,7 +150,7 @@ def collision_free_program(
     from olp_core.plan.seam_choice import seam_plan_of_result
     from olp_core.plan.steps import ProgramPoints, plan_visit
     from olp_core.plan.vias import seam_top_mm
-    from olp_core.simulate import record_program
+    from olp_core.simulate import blocks_of_program, record_program
 
     name = f"{block_name}_{robot}"
     out = RobotRepair(program=None)
@@ -165,32 +171,51 @@ def collision_free_program(
             continue
         tries: list[VisitAttempt] = []
         kept = None
-        for v in variants:
-            sv = seam_with_variant(seam, v, reversed_)
-            ov = o if not v.lift_mm else o.model_copy(update={"clearance_mm": o.clearance_mm + v.lift_mm})
-            snap, mark = _snapshot(pts), rec.mark()
-            frag: list[Step] = []
-            retreat, touch_problem = plan_visit(sv, reversed_, prev, pts, frag, ov, boxes, rays)
-            res_out = record_program(sim, _fragment(name, robot, block_name, pts, frag), home, rec, q0=q,
-                                     after_seam=prev is not None, first_line=line)
-            res = res_out["seams"][0] if res_out["seams"] else None
-            problem = "not simulated" if res is None else _mode_problem(res)
-            if problem is None and sweeper is not None:
-                hits = sweeper.problems(rec, mark, res_out)
-                if hits:
-                    problem = f"{len(hits)} collision(s), first: {hits[0]}"
-            tries.append(VisitAttempt(v, problem))
-            if problem is None:
-                kept = (v, sv, frag, retreat, touch_problem, res, res_out)
-                break
-            rec.rollback(mark)
-            _restore(pts, snap)
+        # first every attitude with the simulator's first way to weld it (what a controller
+        # choosing by the same rule would do), then the attitudes again with its next ways
+        for ways in (range(1, 2), range(2, max_alternatives + 1)):
+            for v in variants:
+                if kept is not None or len(tries) >= max_attempts or not ways:
+                    break
+                sv = seam_with_variant(seam, v, reversed_)
+                ov = o if not v.lift_mm else o.model_copy(update={"clearance_mm": o.clearance_mm + v.lift_mm})
+                snap = _snapshot(pts)
+                frag: list[Step] = []
+                retreat, touch_problem = plan_visit(sv, reversed_, prev, pts, frag, ov, boxes, rays)
+                fprog = _fragment(name, robot, block_name, pts, frag)
+                seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
+                state: dict = {}
+                n_alt = 0
+                for alt in sim.seam_alternatives(seam.id, seam_steps, fprog, q, state=state):
+                    n_alt += 1
+                    if alt.alternative < ways.start:
+                        continue
+                    if alt.alternative >= ways.stop or len(tries) >= max_attempts:
+                        break
+                    mark = rec.mark()
+                    res_out = record_program(sim, fprog, home, rec, choices={seam.id: alt}, q0=q,
+                                             after_seam=prev is not None, first_line=line)
+                    problem = None
+                    if sweeper is not None:
+                        hits = sweeper.problems(rec, mark, res_out)
+                        if hits:
+                            problem = f"{len(hits)} collision(s), first: {hits[0]}"
+                    tries.append(VisitAttempt(v, alt.alternative, problem))
+                    if problem is None:
+                        kept = (v, sv, frag, retreat, touch_problem, alt, res_out)
+                        break
+                    rec.rollback(mark)
+                if kept is not None:
+                    break
+                if n_alt == 0 and ways.start == 1:
+                    tries.append(VisitAttempt(v, 0, _unweldable(state)))
+                _restore(pts, snap)
         out.attempts[seam.id] = tries
         if kept is None:
             nominal = tries[0].problem if tries else "no variant tried"
             out.skipped.append(SkippedSeam(seam=seam.id, robot=robot, reason=(
-                f"no collision-free, reachable attitude among {len(tries)} tried (roll, work and travel angle, "
-                f"via height); nominal: {nominal}")))
+                f"no collision-free, reachable way among {len(tries)} tried (torch roll, work and travel angle, "
+                f"via height, gantry station, IK branch); nominal: {nominal}")))
             report(done, len(visits))
             continue
         v, sv, frag, retreat, touch_problem, res, res_out = kept
@@ -199,7 +224,8 @@ def collision_free_program(
             out.untouched.append(SkippedSeam(seam=seam.id, robot=robot, reason=touch_problem))
         touched = any(st.kind == "touch" for st in frag)
         sp = seam_plan_of_result(res, reversed_, touched)
-        out.seams.append(sp.model_copy(update={"attitude": v.describe(), "attempts": len(tries)}))
+        out.seams.append(sp.model_copy(update={"attitude": v.describe(), "attempts": len(tries),
+                                               "alternative": res.alternative}))
         line = max(res_out["labels"], default=line)
         q = res_out["q"]
         prev = (sv, retreat)

@@ -33,7 +33,7 @@ def seam_plan_of_result(res: "SeamResult", reversed_: bool, touched: bool) -> Se
                                                            z_mm=float(station[2]), heading_deg=float(station[3])),
         heading_deg=None if heading is None else float(heading),
         approach_joints=[float(x) for x in res.q_approach],
-        touch=touched, candidates_tried=res.candidates_tried, issues=issues)
+        touch=touched, candidates_tried=res.candidates_tried, issues=issues, alternative=res.alternative)
 
 
 def seam_plans_of_program(program: "NeutralProgram", seams: dict[str, "Seam"], reversed_: dict[str, bool],

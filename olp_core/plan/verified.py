@@ -69,6 +69,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                                                           o.collision_margin_mm)
         rep = collision_free_program(
             rs.robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
+            max_alternatives=w.alternatives, max_attempts=w.max_attempts,
             on_seam=lambda done, total, r=rs.robot: ctx.progress(f"{r}: seams", done, total))
         for s in rep.skipped:
             ctx.warn(f"seam {s.seam} ({s.robot}): on the manual-welding list: {s.reason}")

@@ -5,7 +5,10 @@ seam once on its nominal points (``P00`` = 0) with the core's
 :class:`~olp_core.simulate.ProgramSimulator`: the gantry mode (hold at the seam's station /
 track at its heading), the station rule, and the IK branch and wrist turns that carry the
 whole seam; the via points before it are placed as the checker places them
-(:meth:`~olp_core.simulate.ProgramSimulator.via_configuration`).
+(:meth:`~olp_core.simulate.ProgramSimulator.via_configuration`). The first ``.rpy`` flag of
+the approach point says which of the seam's configurations, in the simulator's order
+(:meth:`~olp_core.simulate.ProgramSimulator.seam_alternatives`), the program was planned
+with: 1 the first, another number where the plan stage chose another to avoid a collision.
 """
 
 from __future__ import annotations
@@ -133,7 +136,10 @@ class SeamPlans:
         except (KeyError, ValueError):
             return None
         self.prog = prog
-        res = self.sim.plan_seam("s", steps, prog, self.it.q)
+        # the approach point's first .rpy flag: which of the seam's configurations carries it
+        # (1: the first in the core's order; the plan stage writes another where it must)
+        way = self.it.rpy[block[0].args()["point"]].flags[0]
+        res = self.sim.plan_seam("s", steps, prog, self.it.q, alternative=max(1, int(way)))
         if res.mode in ("hold", "track", "floor"):
             self.plans[i] = res
         if res.mode == "track":

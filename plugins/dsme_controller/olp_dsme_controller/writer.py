@@ -69,7 +69,9 @@ class DsmeProgramWriter(ProgramWriter):
                     raise UserInputError(f"programs {names[name]!r} and {prog.name!r} "
                                          f"would both be written as {name!r}")
                 names[name] = prog.name
-                standard, job = programs_from_neutral(prog, name, ctx, db, o, inputs.seams)
+                ways = {sp.seam: sp.alternative for r in inputs.plan.robots if r.robot == prog.robot
+                        for sp in r.seams}
+                standard, job = programs_from_neutral(prog, name, ctx, db, o, inputs.seams, ways)
                 files = []
                 for ext, text in standard_program_texts(standard).items():
                     files.append(self._put(ctx, folder, f"{name}.{ext}", text))
@@ -147,9 +149,12 @@ def _rule_entries(prog: "NeutralProgram", blocks) -> dict:
 
 
 def programs_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", db: "ConditionDatabase",
-                          o, seamset: "SeamSet | None" = None) -> tuple["StandardProgram", "JobProgram"]:
+                          o, seamset: "SeamSet | None" = None, ways: "dict[str, int] | None" = None
+                          ) -> tuple["StandardProgram", "JobProgram"]:
     """The standard program and the job program of one neutral program; ``seamset``: the
-    classified seams (their welding data)."""
+    classified seams (their welding data); ``ways``: seam id → the plan's configuration of
+    the seam (:attr:`olp_core.domain.SeamPlan.alternative`, 1 = the controller's first
+    choice), written as the first ``.rpy`` flag of the seam's approach point."""
     from olp_core.errors import UserInputError
     from olp_dsme_controller.program import (
         Instruction, JobCondition, JobProgram, JobSeam, PgmFile, RpyEntry, RpyFile, RuleFile, StandardProgram,
@@ -211,7 +216,10 @@ def programs_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext"
 
     points = sorted(prog.points, key=lambda p: int(p.name[1:]))
     rules = _rule_entries(prog, blocks)
-    rpy = RpyFile(name=name, entries=tuple(RpyEntry.from_values(p.name, p.rpy_deg) for p in points))
+    flags = {steps[0].point: (int((ways or {}).get(seam_id, 1)), 1) for seam_id, steps in blocks
+             if seam_id is not None and steps and steps[0].point}
+    rpy = RpyFile(name=name, entries=tuple(RpyEntry.from_values(p.name, p.rpy_deg, flags.get(p.name, (1, 1)))
+                                           for p in points))
     rule = RuleFile(name=name, entries=tuple(rules[p.name] for p in points))
 
     def standard(ops) -> StandardProgram:
