@@ -116,3 +116,22 @@ def test_the_verified_plan_is_deterministic(tmp_path):
     a, _, _ = _run(tmp_path / "a", [SEAM], [wall])
     b, _, _ = _run(tmp_path / "b", [SEAM], [wall])
     assert a.model_dump_json() == b.model_dump_json()
+
+
+def test_robots_planned_in_worker_processes_give_the_same_plan(tmp_path):
+    cell = Cell(robots=[RobotMount(name="R1", model="fanuc_m6ib", base=(0.0, 0.0, 450.0, 0.0)),
+                        RobotMount(name="R2", model="fanuc_m6ib", base=(3000.0, 0.0, 450.0, 0.0))])
+    wall = _box("WALL", (650.0, -400.0, 0.0), (670.0, 400.0, 400.0))
+    block = Block(name="b", geometry=BlockGeometry(meshes=[_box("FLOOR", *FLOOR), wall]))
+    s2 = _seam("W-2", (3800.0, -150.0, 0.0), (3800.0, 150.0, 0.0))
+    ss = SeamSet(block="b", classifier="test", seams=[SEAM, s2])
+    seq = Sequence(sequencer="test", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam="W-1")]),
+                                             RobotSequence(robot="R2", visits=[SeamVisit(seam="W-2")])])
+    plans = []
+    for workers in (1, 2):
+        ctx = StageContext(cell=cell, out_dir=tmp_path, plugins=load_plugins())
+        opts = StandardPlanner.Options(touch=False, workers=workers)
+        plans.append(StandardPlanner(opts).run(PlanInputs(block, ss, seq), ctx))
+    assert plans[0].model_dump_json() == plans[1].model_dump_json()
+    assert _kept(plans[0]) == {"W-1": plans[0].robots[0].seams[0].attitude, "W-2": "nominal"}
+    assert plans[0].robots[0].seams[0].attitude.startswith("roll ")

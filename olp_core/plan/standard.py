@@ -38,6 +38,8 @@ class StandardPlanner(Planner):
                                            "own links while verifying, mm (as the check stage's)")
         torch_window: TorchWindow = Field(default_factory=TorchWindow, description="the freedoms tried where "
                                           "the nominal attitude collides")
+        workers: int = Field(0, ge=0, le=64, description="robots planned side by side in worker processes "
+                             "(0: one per core; 1: in turn, in this process); the plan is the same")
 
     def run(self, inputs: "PlanInputs", ctx: "StageContext") -> Plan:
         from olp_core.check.program_motion import without_final_home

@@ -11,6 +11,7 @@ from olp_core.errors import UserInputError
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
+    from olp_core.plan.repair import RobotRepair
     from olp_core.domain import Block, SeamSet, Sequence
     from olp_core.plan.standard import StandardPlanner
 
@@ -29,6 +30,7 @@ def _world(block: "Block", ctx: "StageContext"):
 def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "StageContext",
                   o: "StandardPlanner.Options") -> Plan:
     """The plan of ``sequence`` on ``ctx.cell`` with every visit verified and repaired."""
+    from olp_core.plan.parallel import run_per_robot
     from olp_core.plan.repair import VisitSweeper, collision_free_program
     from olp_core.plan.torch_variants import torch_variants
     from olp_core.plan.vias import plate_boxes_from_block
@@ -52,7 +54,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                               work_window_deg=w.work_window_deg, work_step_deg=w.work_step_deg,
                               travel_window_deg=w.travel_window_deg, travel_step_deg=w.travel_step_deg,
                               lifts_mm=o.via_lifts_mm, max_variants=w.max_variants)
-    robots, skipped, untouched = [], [], []
+    work = []
     for rs in sequence.robots:
         if rs.robot not in names:
             raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(names))}")
@@ -63,23 +65,28 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                                      f"which the seam set of block {seams.block!r} lacks")
             visits.append((by_id[v.seam], v.reversed))
         mount = cell.robot(rs.robot)
-        model = ctx.robot_model(mount.model)
+        work.append((rs.robot, mount, ctx.robot_model(mount.model), visits))
+
+    def plan_one(i: int, on_seam) -> "RobotRepair":
+        robot, mount, model, visits = work[i]
         sim = robot_simulator(model, mount, cell, o.motion, by_id)
-        sweeper = None if world is None else VisitSweeper(world, rs.robot, sim.solver.kin, mount.model,
+        sweeper = None if world is None else VisitSweeper(world, robot, sim.solver.kin, mount.model,
                                                           o.collision_margin_mm)
-        rep = collision_free_program(
-            rs.robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
-            max_alternatives=w.alternatives, max_attempts=w.max_attempts,
-            on_seam=lambda done, total, r=rs.robot: ctx.progress(f"{r}: seams", done, total))
+        return collision_free_program(robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
+                                      max_alternatives=w.alternatives, max_attempts=w.max_attempts, on_seam=on_seam)
+
+    reps = run_per_robot(plan_one, [r for r, *_ in work], o.workers, ctx)
+    robots, skipped, untouched = [], [], []
+    for (robot, *_), rep in zip(work, reps):
         for s in rep.skipped:
             ctx.warn(f"seam {s.seam} ({s.robot}): on the manual-welding list: {s.reason}")
         for s in rep.untouched:
             ctx.warn(f"seam {s.seam} ({s.robot}): welded without touch sensing: {s.reason}")
         if rep.closing_problem:
-            ctx.warn(f"{rs.robot}: {rep.closing_problem}")
+            ctx.warn(f"{robot}: {rep.closing_problem}")
         skipped += rep.skipped
         untouched += rep.untouched
         if rep.program is not None:
-            robots.append(RobotPlan(robot=rs.robot, program=rep.program, seams=rep.seams))
+            robots.append(RobotPlan(robot=robot, program=rep.program, seams=rep.seams))
     return Plan(planner="standard", block=block.name, robots=robots, skipped=skipped, untouched=untouched,
                 motion=o.motion)
