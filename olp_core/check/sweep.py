@@ -1,36 +1,40 @@
-"""Collision checks that cover every sample of a trajectory: conservative advancement.
+"""Collision checks that cover every sample of a trajectory: conservative advancement on
+cheap lower bounds, python-fcl only where a bound cannot clear a pair.
 
-Testing each 16 ms sample of fr65's programs (about a million of them, most while the
-torch crawls along a weld at 6 mm/s) with python-fcl would take minutes. Instead, at a
-tested sample the robot's **clearance** d to the plates is measured (``fcl`` distance),
-and the next samples are skipped while no point of the robot can have moved d (minus a
-margin): a sample that is skipped is *proven* free, not guessed.
-
-How far a robot's geometry can move between two samples (upper bounds, metres):
+Every 16 ms sample of a program is either **tested** or **proven free**. At a tested
+sample each robot geometry's clearance to the plates (and each checked self-collision
+pair's clearance) is bounded from below by :mod:`olp_core.collision.bounds` (compiled,
+about a microsecond per geometry); only when that bound is at or below the margin does
+python-fcl measure the exact distance of that geometry to the plates the bound did not
+clear. A clearance d (bound or exact) proves the following samples free while no point of
+the geometry can have moved d − margin:
 
 - **tool** (geometries fixed to the last arm joint: link 6, flange, torch): where the TCP
-  pose of every sample is known (the Cartesian moves, from the move's own path), a point
-  at distance ρ from the TCP moves at most ``|Δp_tcp| + Δθ·ρ`` (Δθ the rotation between
-  the two TCP orientations, rad); elsewhere the joint bound below.
+  pose of every sample is known (the Cartesian moves), a point at distance ρ from the TCP
+  moves at most ``|Δp_tcp| + Δθ·ρ``; elsewhere the joint bound below.
 - **everything else** (and the tool during joint moves): joint j turning by Δq_j moves a
-  point of geometry g by at most ``R_gj·|Δq_j|`` (prismatic: ``|Δq_j|``), with
-  ``R_gj`` = the sum of the joint offsets from j down to g's joint plus g's bounding
-  radius about that joint (triangle inequality along the chain; configuration-free).
+  point of geometry g by at most ``R_gj·|Δq_j|`` (prismatic: ``|Δq_j|``), ``R_gj`` the
+  sum of the joint offsets from j down to g's joint plus g's bounding radius.
+- **self pairs**: the joints between the two geometries, both geometries' radii.
 
-Distances are sums of these per-sample bounds between the tested sample and a later one,
-so a sample k is skipped only when ``bound(tested → k) < d − margin``.
+Each geometry and each self pair keeps the sample up to which it is proven free; the next
+tested sample is the first one where some proof runs out (or where the torch-tip rule
+changes). The torch **tip** is left out on the lines where it is meant to touch
+(:data:`~olp_core.check.program_motion.CONTACT_KINDS`).
 
-The torch **tip** (the wire stick-out, :data:`~olp_core.collision.robot_instance.TORCH_TIP`)
-is left out of the test on the lines where it is meant to touch (weld, touch search, the
-last move onto the seam and the first off it; :data:`~olp_core.check.program_motion.
-CONTACT_KINDS`); everywhere else it is a collision like any other geometry.
+A sample is **in contact** when some geometry's fcl distance to the plates, or some
+self pair's, is at most the margin. There the touching pairs are listed (fcl collide on
+the pairs whose bound does not clear them), and the sweep steps ``contact_stride``
+samples at a time (and to the first sample of each program line) while contact lasts.
+The tested samples in contact, and so the reported intervals, are the same as those of
+the reference implementation that measures every geometry with fcl at every tested
+sample (:mod:`olp_core.check.sweep_fcl`): the bounds only decide where fcl must look.
 
-Self-collisions are tested at the tested samples (the arm's own links come close only
-slowly); robot–robot contacts (robots started together at t = 0) by the same advancement
-on the distance between the two robots, bounded by the sum of both robots' joint bounds.
+Robot–robot contacts (robots started together at t = 0) use the same advancement on the
+bound between the two robots' geometries, fcl for the pairs it cannot clear.
 
 Reports: one :class:`~olp_core.stages.PointIssue` per touching pair and contiguous run of
-samples on one program line (as :mod:`olp_core.collision.along` does).
+tested samples on one program line (as :mod:`olp_core.collision.along` does).
 """
 
 from __future__ import annotations
@@ -41,8 +45,16 @@ from typing import Mapping
 import numpy as np
 
 from olp_core.collision.along import _Runs
-from olp_core.collision.world import CollisionWorld
+from olp_core.collision.world import Contact, CollisionWorld, _unique
 from olp_core.stages import PointIssue
+
+BAND_M = 2e-5
+"""Safety band (m) between a bound and the margin: a bound clears a pair only when it
+exceeds the margin by this much (far above the bounds' rounding, ~1e-15 m, and fcl's)."""
+
+REFINE_M = 0.05
+"""Plates whose box lies within this distance (m) of a geometry are bounded triangle by
+triangle."""
 
 
 @dataclass
@@ -56,7 +68,6 @@ class _Groups:
     r_tool: np.ndarray  # (n,) the same over the tool group (tip included)
     rho_tool: float  # m, farthest tool point from the TCP
     rad: np.ndarray  # (n,) factor from trajectory units (deg, mm) to rad, m
-    managers: dict
 
 
 def _geometry_radius(go) -> tuple[np.ndarray, float]:
@@ -68,8 +79,7 @@ def _geometry_radius(go) -> tuple[np.ndarray, float]:
 
 
 def _groups(world: CollisionWorld, robot: str, joint_names: list[str]) -> _Groups:
-    import fcl
-
+    """The tool / arm split of ``robot``'s geometries and their per-joint motion radii."""
     rg = world._robots[robot]
     inst = rg.inst
     pm = inst.pin_model
@@ -105,33 +115,8 @@ def _groups(world: CollisionWorld, robot: str, joint_names: list[str]) -> _Group
             reach += float(np.linalg.norm(pm.jointPlacements[k].translation))
             k = pm.parents[k]
     rad = np.array([1e-3 if kd == "prismatic" else np.pi / 180.0 for kd in kind])
-
-    def manager(idx):
-        m = fcl.DynamicAABBTreeCollisionManager()
-        objs = [rg.objects[i] for i in idx]
-        if objs:
-            m.registerObjects(objs)
-        m.setup()
-        return m, objs
-
     tip = rg.tip
-    tool_no_tip = [i for i in tool if i != tip]
-    managers = {"arm": manager(arm), "tool": manager(tool_no_tip),
-                "tool_tip": manager(tool_no_tip + ([tip] if tip is not None else []))}
-    return _Groups(tool_no_tip, arm, tip, r_arm, np.maximum(r_tool, 0.0), rho, rad, managers)
-
-
-def _distance(manager_objs, plates) -> float:
-    """Smallest distance (m) between a group's objects and the plate manager."""
-    import fcl
-
-    m, objs = manager_objs
-    if not objs:
-        return float("inf")
-    m.update()
-    data = fcl.DistanceData(fcl.DistanceRequest())
-    m.distance(plates, data, fcl.defaultDistanceCallback)
-    return float(data.result.min_distance)
+    return _Groups([i for i in tool if i != tip], arm, tip, r_arm, np.maximum(r_tool, 0.0), rho, rad)
 
 
 def _rotation_angles(r: np.ndarray) -> np.ndarray:
@@ -169,6 +154,130 @@ def _label(traj, k: int, labels: Mapping[int, tuple]) -> tuple[str | None, str |
     return seam, motion, line
 
 
+def _self_pairs(world: CollisionWorld, robot: str) -> list[tuple[int, int]]:
+    """Index pairs of the robot's geometries that self-collision checks (not allowed)."""
+    rg = world._robots[robot]
+    n = len(rg.objects)
+    return [(i, j) for i in range(n) for j in range(i + 1, n) if (i, j) not in rg.allowed]
+
+
+def _motion_columns(g: _Groups, positions: np.ndarray, cum_arm: np.ndarray, cum_tool: np.ndarray) -> np.ndarray:
+    """Cumulative motion bounds (K, n + 2), m: per joint column ``Σ|Δq_j|`` (rad or m)
+    along ``positions`` (K, n), then the arm group's and the tool group's bound."""
+    k_all, n = positions.shape
+    cm = np.zeros((k_all, n + 2))
+    if k_all > 1:
+        np.cumsum(np.abs(np.diff(positions, axis=0)) * g.rad, axis=0, out=cm[1:, :n])
+    cm[:, n] = cum_arm
+    cm[:, n + 1] = cum_tool
+    return cm
+
+
+def _self_pair_weights(world: CollisionWorld, robot: str, joint_names: list[str], pairs, g: _Groups) -> np.ndarray:
+    """Weights (len(pairs), n + 2) over :func:`_motion_columns` bounding the relative
+    motion of each self pair: over the joints between the two geometries (below their
+    common ancestor), twice the larger of the arm and tool radii about the joint."""
+    rg = world._robots[robot]
+    pm = rg.inst.pin_model
+    jid = [pm.getJointId(n) for n in joint_names]
+
+    def chain(j: int) -> set[int]:
+        out = set()
+        while j > 0:
+            out.add(j)
+            j = pm.parents[j]
+        return out
+
+    r = 2.0 * np.maximum(g.r_arm, g.r_tool)
+    w = np.zeros((len(pairs), len(jid) + 2))
+    for n, (i, j) in enumerate(pairs):
+        ci, cj = chain(rg.joints[i]), chain(rg.joints[j])
+        between = (ci | cj) - (ci & cj)
+        for c, x in enumerate(jid):
+            if x in between:
+                w[n, c] = r[c]
+    return w
+
+
+class _Robot:
+    """One robot's geometry for the sweep: the compiled chain and shape table for the
+    bounds, and fcl placement (through Pinocchio, as :meth:`CollisionWorld.place`) for
+    the exact queries, posed at most once per sample."""
+
+    def __init__(self, world: CollisionWorld, robot: str, joint_names: list[str]) -> None:
+        from olp_core.collision.bounds import bounding_radii, shape_table
+        from olp_core.collision.chain import geometry_chain
+
+        self.world = world
+        self.rg = world._robots[robot]
+        self.names = list(joint_names)
+        self.chain = geometry_chain(self.rg.inst, self.names)
+        self.kinds, self.params = shape_table(self.rg.inst.collision_model.geometryObjects)
+        self.radii = bounding_radii(self.kinds, self.params)
+        self.n = len(self.kinds)
+        self._k = -1
+        self._placed: set[int] = set()
+        self.poses_k = -1
+        self.poses = np.empty((self.n, 4, 4))
+        self.counts = {"fcl_distance": 0, "fcl_collide": 0}
+
+    def pose(self, k: int, values: np.ndarray) -> np.ndarray:
+        """The geometries' poses (G, 4, 4) at sample k (compiled FK, cached per sample)."""
+        if self.poses_k != k:
+            self.poses = self.chain.poses(values)
+            self.poses_k = k
+        return self.poses
+
+    def place(self, k: int, values: np.ndarray, idx) -> None:
+        """Give the fcl objects ``idx`` their poses at sample ``k`` (Pinocchio, as the world does)."""
+        from olp_core.collision.shapes import fcl_transform
+
+        inst = self.rg.inst
+        if self._k != k:
+            inst.update_collision_placements(inst.q_from_values(values, self.names))
+            self._k = k
+            self._placed = set()
+        w = inst.world_from_root
+        oMg = inst.collision_data.oMg
+        for i in idx:
+            if i not in self._placed:
+                self.rg.objects[i].setTransform(fcl_transform(w @ oMg[i].homogeneous))
+                self._placed.add(i)
+        self.rg.placed_q = None
+
+
+def _fcl_distance(a, b) -> float:
+    import fcl
+
+    return float(fcl.distance(a, b, fcl.DistanceRequest(), fcl.DistanceResult()))
+
+
+def _fcl_collide(a, b) -> bool:
+    import fcl
+
+    res = fcl.CollisionResult()
+    return bool(fcl.collide(a, b, fcl.CollisionRequest(), res)) and bool(res.contacts)
+
+
+def _plate_rows(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, objs: list[int]) -> np.ndarray:
+    """Lower bounds (len(objs), P), m, of the distances of geometries ``objs`` to each plate at sample k."""
+    from olp_core.collision.bounds import plate_bounds
+
+    out = np.empty((len(objs), len(world._plates)))
+    plate_bounds(rob.pose(k, values), rob.kinds, rob.params, np.asarray(objs, np.int64), *world.plate_boxes.arrays,
+                 REFINE_M, out)
+    return out
+
+
+def _pair_bounds(a: _Robot, pa: np.ndarray, b: _Robot, pb: np.ndarray, pi: np.ndarray, pj: np.ndarray
+                 ) -> np.ndarray:
+    from olp_core.collision.bounds import pair_bounds
+
+    out = np.empty(len(pi))
+    pair_bounds(pa, a.kinds, a.params, a.radii, pb, b.kinds, b.params, b.radii, pi, pj, REFINE_M, out)
+    return out
+
+
 def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], contact_lines: set[int], *,
                  tcp_poses: np.ndarray | None = None, margin_mm: float = 1.0, contact_stride: int = 8,
                  stats: dict | None = None) -> list[PointIssue]:
@@ -186,81 +295,85 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     contact_stride : inside a run of contacts (where no clearance proves anything) every
         this-many-th sample is tested, and always the first of each program line: a
         reported run's span is exact to that many samples.
-    stats : filled with the numbers of samples, tested samples, samples in contact,
-        self-distance tests and arm clearance measurements (the tool's is measured at every
-        tested sample, the arm's only when its last clearance no longer covers the motion).
+    stats : filled with the numbers of samples, tested samples, samples in contact, and
+        the fcl distance and collide queries made.
+
+    Returns
+    -------
+    list of PointIssue
+        One per touching pair and run of tested samples on one line, in time order.
     """
-    g = _groups(world, traj.robot, list(traj.joint_names))
-    rg = world._robots[traj.robot]
-    plates = world._plate_manager
-    pos = np.asarray(traj.positions, float)
+    from olp_core.check.sweep_skip import skip_robot
+
+    robot = traj.robot
+    names = list(traj.joint_names)
+    g = _groups(world, robot, names)
+    rob = _Robot(world, robot, names)
+    rg = rob.rg
+    plates = world._plates
+    n_plates = len(plates)
+    pos = np.ascontiguousarray(traj.positions, float)
     k_all = len(pos)
-    cum_arm, cum_tool = motion_bounds(g, pos, tcp_poses)
+    n_cols = pos.shape[1]
+    cm = _motion_columns(g, pos, *motion_bounds(g, pos, tcp_poses))
+    tool_set = set(g.tool) | ({g.tip} if g.tip is not None else set())
+    obj_w = np.zeros((rob.n, n_cols + 2))
+    for i in range(rob.n):
+        obj_w[i, n_cols + 1 if i in tool_set else n_cols] = 1.0
     margin = margin_mm / 1000.0
     runs = _Runs(traj.dt_s)
     line_arr = np.asarray(traj.line, int) if len(traj.line) else np.zeros(k_all, int)
     contact = np.isin(line_arr, np.fromiter(contact_lines, int, len(contact_lines))) if contact_lines else \
         np.zeros(k_all, bool)
-    tested = in_contact = self_tested = 0
-    pairs = _self_pairs(world, traj.robot) if world.options.self_collision else []
-    # self pairs grouped by the joints that move one geometry relative to the other (those
-    # below their common ancestor): the relative motion is bounded by those joints alone
-    self_groups = _self_pair_groups(world, traj.robot, list(traj.joint_names), pairs, g, pos)
-    next_self = 0
-    # the arm is far from the plates most of the time while the torch is near them: its
-    # clearance is measured only once the motion since its last measurement could use it up
-    arm_due, arm_at, arm_d, arm_tested = 0, 0, float("inf"), 0
+    body = [i for i in range(rob.n) if i != g.tip]
+    body_arr = np.array(body, np.int64)
+    pairs = _self_pairs(world, robot) if world.options.self_collision else []
+    pair_w = _self_pair_weights(world, robot, names, pairs, g)
+    pi = np.array([p[0] for p in pairs], np.int64)
+    pj = np.array([p[1] for p in pairs], np.int64)
+    due = np.zeros(rob.n, np.int64)  # geometry i proven farther than the margin from the plates before due[i]
+    due_pair = np.zeros(len(pairs), np.int64)
+    last = np.zeros(rob.n, np.int64)  # where each proof was made
+    last_pair = np.zeros(len(pairs), np.int64)
+    boxes = world.plate_boxes
+    ch = rob.chain
     line_change = np.concatenate([np.nonzero(np.diff(line_arr))[0] + 1, [k_all]]) if k_all else np.zeros(1, int)
-    flips = np.nonzero(contact[1:] != contact[:-1])[0] + 1  # samples where the tip rule changes
+    flips = (np.nonzero(contact[1:] != contact[:-1])[0] + 1).astype(np.int64)  # where the tip rule changes
+    tip = -1 if g.tip is None else g.tip
+    poses_buf = np.empty((rob.n, 4, 4))
+    tested = in_contact = 0
     k = 0
     while k < k_all:
-        world.place(traj.robot, pos[k], traj.joint_names)
         tested += 1
         at_seam = bool(contact[k])
-        if not world._plates:
-            d_arm = float("inf")
-        elif k >= arm_due:  # the arm's last clearance no longer covers this sample: measure it
-            d_arm = arm_d = _distance(g.managers["arm"], plates)
-            arm_at = k
-            arm_tested += 1
-            arm_due = int(np.searchsorted(cum_arm, cum_arm[k] + d_arm - margin, side="left")) \
-                if d_arm > margin else k + 1
-        else:  # a lower bound of the arm's clearance, still above the margin
-            d_arm = arm_d - (cum_arm[k] - cum_arm[arm_at])
-        d_tool = _distance(g.managers["tool" if at_seam else "tool_tip"], plates) if world._plates else float("inf")
+        values = pos[k]
+        checked = body if (at_seam or g.tip is None) else body + [g.tip]
+        touching, block = _block_at(world, rob, k, values, [i for i in checked if due[i] <= k], due, last, cm,
+                                    obj_w, margin, g.tip) if n_plates else (False, [])
+        self_touching, selfc = _self_at(rob, k, values, pairs, pi, pj, due_pair, last_pair, cm, pair_w, margin) \
+            if pairs else (False, [])
         keys: dict[tuple, tuple[str, str | None, str | None]] = {}
-        touching = min(d_arm, d_tool) <= margin
-        d_self = float("inf")
-        if pairs and k >= next_self:
-            self_tested += 1
-            next_self = k_all
-            for grp_pairs, cum_rel in self_groups:
-                d_g = _self_distance(world, traj.robot, grp_pairs)
-                d_self = min(d_self, d_g)
-                nk = int(np.searchsorted(cum_rel, cum_rel[k] + d_g - margin, side="left")) if d_g > margin else k + 1
-                next_self = min(next_self, nk)
-        if touching or d_self <= margin:
+        if touching or self_touching:
             seam, point, line = _label(traj, k, labels)
-            contacts = world.block_contacts(traj.robot, at_seam) if touching else []
-            if d_self <= margin:
-                contacts += world.self_contacts(traj.robot)
+            contacts = (block if touching else []) + (selfc if self_touching else [])
             for c in contacts:
                 if c.accepted or (at_seam and g.tip is not None and c.a == rg.labels[g.tip]):
                     continue
                 keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point)
         runs.step(k, keys)
-        if touching or d_self <= margin:
+        if touching or self_touching:
             in_contact += 1
             # inside a contact run: every contact_stride-th sample, never past the line's end
             end = int(line_change[np.searchsorted(line_change, k, side="right")])
             nk = min(k + contact_stride, end)
             k = nk if nk < k_all else (k_all - 1 if k < k_all - 1 else k_all)
             continue
-        # the next sample that could be closer than the measured clearance
-        nxt = k_all if not pairs else max(k + 1, next_self)
-        for cum, d in ((cum_arm, d_arm), (cum_tool, d_tool)):
-            if np.isfinite(d):
-                nxt = min(nxt, int(np.searchsorted(cum, cum[k] + d - margin, side="left")))
+        # the next sample where some proof runs out
+        nxt = k_all
+        if n_plates and checked:
+            nxt = min(nxt, int(due[checked].min()))
+        if pairs:
+            nxt = min(nxt, int(due_pair.min()))
         # never step over a change of the tip rule (contact lines)
         c = int(np.searchsorted(flips, k, side="right"))
         if c < len(flips):
@@ -268,64 +381,150 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
         if nxt >= k_all and k < k_all - 1:
             nxt = k_all - 1
         k = max(k + 1, nxt)
+        if k < k_all:  # on through the samples the bounds alone prove free
+            k, n = skip_robot(k, pos, ch.parent, ch.placement, ch.kind, ch.axis, ch.column, ch.scale, ch.home,
+                              ch.world, ch.geom_joint, ch.geom_placement, rob.kinds, rob.params, rob.radii,
+                              *boxes.arrays, REFINE_M, body_arr,
+                              tip, contact, cm, obj_w, due, last, pi, pj, pair_w, due_pair, last_pair, flips, margin,
+                              BAND_M, poses_buf)
+            tested += n
     if stats is not None:
-        stats.update({"samples": int(k_all), "tested": int(tested), "in_contact": int(in_contact),
-                      "self_tested": int(self_tested), "arm_tested": int(arm_tested)})
+        stats.update({"samples": int(k_all), "tested": int(tested), "in_contact": int(in_contact), **rob.counts})
     return runs.finish()
 
 
-def _self_pairs(world: CollisionWorld, robot: str) -> list[tuple[int, int]]:
-    """Index pairs of the robot's geometries that self-collision checks (not allowed)."""
-    rg = world._robots[robot]
-    n = len(rg.objects)
-    return [(i, j) for i in range(n) for j in range(i + 1, n) if (i, j) not in rg.allowed]
+def _block_at(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, unproven: list[int], due, last, cm,
+              obj_w, margin: float, tip: int | None) -> tuple[bool, list[Contact]]:
+    """Robot–plate test at sample k of the geometries not proven free here.
+
+    Returns whether one of them is within the margin of a plate (fcl's distance) and, if
+    so, the touching pairs as :meth:`CollisionWorld.block_contacts` lists them (geometry
+    then plate order, the tip's last): fcl collide on the pairs whose bound is within the
+    band; when one touches, no distance is needed. Each geometry's proof (``due``,
+    ``last``) moves on from its bound or its fcl distance.
+    """
+    from olp_core.check.sweep_skip import advance
+
+    if not unproven:
+        return False, []
+    rows = _plate_rows(world, rob, k, values, unproven)
+    clear = margin + BAND_M
+    rg = rob.rg
+    near: list[tuple[int, np.ndarray]] = []
+    for i, row in zip(unproven, rows):
+        low = float(row.min())
+        if low > clear:
+            due[i] = advance(cm, obj_w[i], k, low, margin, BAND_M)
+            last[i] = k
+        else:
+            near.append((i, row))
+    hits: list[tuple[int, int]] = []
+    tip_hits: list[int] = []
+    for i, row in near:
+        touch = np.nonzero(row <= BAND_M)[0].tolist()
+        if touch:
+            rob.place(k, values, (i,))
+        for p in touch:
+            rob.counts["fcl_collide"] += 1
+            if _fcl_collide(rg.objects[i], world._plates[p]):
+                (tip_hits.append(p) if i == tip else hits.append((i, p)))
+    touching = bool(hits or tip_hits)
+    for i, row in near:
+        if touching:  # decided: the geometries near a plate keep no proof
+            due[i] = k + 1
+            continue
+        d = _exact_plate_distance(rob, k, values, i, row, world._plates, clear)
+        if d <= margin:
+            touching = True
+            due[i] = k + 1
+        else:
+            due[i] = advance(cm, obj_w[i], k, d, margin, BAND_M)
+            last[i] = k
+    if not touching:
+        return False, []
+    out = [Contact("block", rg.labels[i], f"plate {world.plate_names[p]}") for i, p in sorted(hits)]
+    out += [Contact("block", rg.labels[tip], f"plate {world.plate_names[p]}") for p in sorted(tip_hits)]
+    return True, _unique(out)
 
 
-def _self_pair_groups(world: CollisionWorld, robot: str, joint_names: list[str], pairs, g: "_Groups",
-                      pos: np.ndarray) -> list[tuple[list[tuple[int, int]], np.ndarray]]:
-    """Self pairs grouped by the set of joints between the two geometries, each group with
-    the cumulative bound (m) of their relative motion: the sum over those joints of
-    (R of either geometry about the joint)·|Δq| (both geometries' bounds, so twice R)."""
+def _exact_plate_distance(rob: _Robot, k: int, values: np.ndarray, i: int, row: np.ndarray, plates,
+                          clear: float) -> float:
+    """A lower bound (m) of geometry i's distance to the plates at sample k that is fcl's
+    distance whenever that is at most the margin: fcl on the plates the bound ``row``
+    does not clear (nearest first), the bound for the rest."""
+    rob.place(k, values, (i,))
+    obj = rob.rg.objects[i]
+    near = row <= clear
+    d = float(row[~near].min()) if not near.all() else float("inf")
+    margin = clear - BAND_M
+    idx = np.nonzero(near)[0]
+    for p in idx[np.argsort(row[idx], kind="stable")].tolist():
+        rob.counts["fcl_distance"] += 1
+        d = min(d, _fcl_distance(obj, plates[p]))
+        if d <= margin:
+            break
+    return d
+
+
+def _self_at(rob: _Robot, k: int, values: np.ndarray, pairs, pi, pj, due, last, cm, pair_w,
+             margin: float) -> tuple[bool, list[Contact]]:
+    """Self-collision test at sample k of the pairs not proven free here: whether one is
+    within the margin (fcl's distance) and, if so, the touching pairs as
+    :meth:`CollisionWorld.self_contacts` lists them (pair order), by fcl collide on the
+    pairs whose bound is within the band. Proofs move on as in :func:`_block_at`."""
+    from olp_core.check.sweep_skip import advance
+
+    open_ = np.nonzero(due <= k)[0]
+    if not len(open_):
+        return False, []
+    pose = rob.pose(k, values)
+    low = _pair_bounds(rob, pose, rob, pose, pi[open_], pj[open_])
+    clear = margin + BAND_M
+    rg = rob.rg
+    near = []
+    for n, lo in zip(open_.tolist(), low.tolist()):
+        if lo > clear:
+            due[n] = advance(cm, pair_w[n], k, lo, margin, BAND_M)
+            last[n] = k
+        else:
+            near.append((n, lo))
+    found = []
+    for n, lo in near:
+        if lo <= BAND_M:
+            i, j = pairs[n]
+            rob.place(k, values, (i, j))
+            rob.counts["fcl_collide"] += 1
+            if _fcl_collide(rg.objects[i], rg.objects[j]):
+                found.append(n)
+    touching = bool(found)
+    for n, _ in near:
+        if touching:
+            due[n] = k + 1
+            continue
+        i, j = pairs[n]
+        rob.place(k, values, (i, j))
+        rob.counts["fcl_distance"] += 1
+        d = _fcl_distance(rg.objects[i], rg.objects[j])
+        if d <= margin:
+            touching = True
+            due[n] = k + 1
+        else:
+            due[n] = advance(cm, pair_w[n], k, d, margin, BAND_M)
+            last[n] = k
+    if not touching:
+        return False, []
+    return True, _unique([Contact("self", rg.labels[pairs[n][0]], rg.labels[pairs[n][1]]) for n in sorted(found)])
+
+
+def _ancestor_columns(world: CollisionWorld, robot: str, joint_names: list[str], geom: int) -> np.ndarray:
+    """Mask (n,) of the trajectory columns whose joints move geometry ``geom``."""
     rg = world._robots[robot]
     pm = rg.inst.pin_model
-    jid = [pm.getJointId(n) for n in joint_names]
-
-    def chain(j: int) -> set[int]:
-        out = set()
-        while j > 0:
-            out.add(j)
-            j = pm.parents[j]
-        return out
-
-    groups: dict[tuple[int, ...], list[tuple[int, int]]] = {}
-    for i, j in pairs:
-        ci, cj = chain(rg.joints[i]), chain(rg.joints[j])
-        between = (ci | cj) - (ci & cj)
-        mask = tuple(k for k, x in enumerate(jid) if x in between)
-        groups.setdefault(mask, []).append((i, j))
-    r = 2.0 * np.maximum(g.r_arm, g.r_tool)
-    dq = np.abs(np.diff(pos, axis=0)) * g.rad if len(pos) > 1 else np.zeros((0, len(jid)))
-    out = []
-    for mask, prs in sorted(groups.items()):
-        cols = list(mask)
-        rate = dq[:, cols] @ r[cols] if cols else np.zeros(len(dq))
-        out.append((prs, np.concatenate([[0.0], np.cumsum(rate)])))
-    return out
-
-
-def _self_distance(world: CollisionWorld, robot: str, pairs) -> float:
-    """Smallest distance (m) between the checked self-collision pairs at the last placement."""
-    import fcl
-
-    rg = world._robots[robot]
-    req = fcl.DistanceRequest()
-    best = float("inf")
-    for i, j in pairs:
-        res = fcl.DistanceResult()
-        best = min(best, float(fcl.distance(rg.objects[i], rg.objects[j], req, res)))
-        if best <= 0.0:
-            break
-    return best
+    up, j = set(), rg.joints[geom]
+    while j > 0:
+        up.add(j)
+        j = pm.parents[j]
+    return np.array([pm.getJointId(n) in up for n in joint_names], bool)
 
 
 def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, object],
@@ -333,9 +532,11 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                              stats: dict | None = None) -> dict[str, list[PointIssue]]:
     """Robot–robot contacts of robots moving at the same time (all start at t = 0, a
     finished robot holds its last position), every time step covered by conservative
-    advancement on the pair's distance. Issues go to the first robot of each pair (by
-    name), labelled with its seam and motion."""
-    import fcl
+    advancement on each pair of geometries' distance (bounded, fcl where the bound cannot
+    clear; a pair's motion bound counts only the joints that move its two geometries).
+    Issues go to the first robot of each pair (by name), labelled with its seam and
+    motion."""
+    from olp_core.check.sweep_skip import advance, skip_robot_pair
 
     names = sorted(trajectories)
     out: dict[str, list[PointIssue]] = {n: [] for n in names}
@@ -344,49 +545,121 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
     dt = min(trajectories[n].dt_s for n in names)
     steps = max(round(trajectories[n].duration_s / dt) + 1 for n in names)
     groups = {n: _groups(world, n, list(trajectories[n].joint_names)) for n in names}
-    # per robot: positions on the common clock and the whole-robot joint bound
-    cum: dict[str, np.ndarray] = {}
+    robs = {n: _Robot(world, n, list(trajectories[n].joint_names)) for n in names}
+    # per robot: positions on the common clock, cumulative joint motion, per-geometry weights
     pos: dict[str, np.ndarray] = {}
+    cols: dict[str, np.ndarray] = {}
+    weights: dict[str, np.ndarray] = {}
     for n in names:
         tr = trajectories[n]
         idx = np.minimum(len(tr.positions) - 1, np.round(np.arange(steps) * dt / tr.dt_s).astype(int))
-        p = np.asarray(tr.positions, float)[idx]
+        p = np.ascontiguousarray(np.asarray(tr.positions, float)[idx])
         pos[n] = p
         gr = groups[n]
+        c = np.zeros((steps, p.shape[1]))
+        if steps > 1:
+            np.cumsum(np.abs(np.diff(p, axis=0)) * gr.rad, axis=0, out=c[1:])
+        cols[n] = c
         r = np.maximum(gr.r_arm, gr.r_tool)
-        cum[n] = np.concatenate([[0.0], np.cumsum((np.abs(np.diff(p, axis=0)) * gr.rad) @ r)])
+        weights[n] = np.array([np.where(_ancestor_columns(world, n, list(tr.joint_names), x), r, 0.0)
+                               for x in range(robs[n].n)]).reshape(robs[n].n, -1)
     margin = margin_mm / 1000.0
+    clear = margin + BAND_M
     tested = 0
     for i, a in enumerate(names):
         for b in names[i + 1:]:
-            runs = _Runs(dt)
+            ra, rb = robs[a], robs[b]
+            ra._k = rb._k = ra.poses_k = rb.poses_k = -1  # poses are per step of this pair's clock
             tr_a = trajectories[a]
-            ma = world._robots[a].body_manager
-            mb = world._robots[b].body_manager
+            na = cols[a].shape[1]
+            cm = np.ascontiguousarray(np.hstack([cols[a], cols[b]]))
+            # the distance is over the bodies (tips left out), the contacts over every
+            # geometry except pairs both fixed to {W}
+            body_pairs = [(x, y) for x in range(ra.n) if x != ra.rg.tip for y in range(rb.n) if y != rb.rg.tip]
+            bi = np.array([p[0] for p in body_pairs], np.int64)
+            bj = np.array([p[1] for p in body_pairs], np.int64)
+            pw = np.array([np.concatenate([weights[a][x], weights[b][y]]) for x, y in body_pairs]).reshape(
+                len(body_pairs), -1)
+            due = np.zeros(len(body_pairs), np.int64)
+            last = np.zeros(len(body_pairs), np.int64)
+            body_index = {pr: n for n, pr in enumerate(body_pairs)}
+            contact_pairs = [(x, y) for x in range(ra.n) for y in range(rb.n)
+                             if ra.rg.joints[x] != 0 or rb.rg.joints[y] != 0]
+            moved_a = [np.nonzero(weights[a][x])[0] for x in range(ra.n)]
+            moved_b = [np.nonzero(weights[b][y])[0] for y in range(rb.n)]
+            cache: dict[tuple, float | bool] = {}
+
+            def exact(kind, x, y, k, va, vb, _ra=ra, _rb=rb, _ma=moved_a, _mb=moved_b, _cache=cache):
+                """fcl distance or collide of pair (x, y) at step k; the same as at the last
+                step where the joints moving x and y had the same values."""
+                key = (kind, x, y, va[_ma[x]].tobytes(), vb[_mb[y]].tobytes())
+                if key not in _cache:
+                    _ra.place(k, va, (x,))
+                    _rb.place(k, vb, (y,))
+                    fa, fb = _ra.rg.objects[x], _rb.rg.objects[y]
+                    _ra.counts["fcl_" + kind] += 1
+                    _cache[key] = _fcl_distance(fa, fb) if kind == "distance" else _fcl_collide(fa, fb)
+                return _cache[key]
+
+            runs = _Runs(dt)
+            bufs = np.empty((ra.n, 4, 4)), np.empty((rb.n, 4, 4))
             k = 0
-            both = cum[a] + cum[b]
             while k < steps:
-                world.place(a, pos[a][k], tr_a.joint_names)
-                world.place(b, pos[b][k], trajectories[b].joint_names)
                 tested += 1
-                data = fcl.DistanceData(fcl.DistanceRequest())
-                ma.distance(mb, data, fcl.defaultDistanceCallback)
-                d = float(data.result.min_distance)
+                va, vb = pos[a][k], pos[b][k]
+                pa, pb = ra.pose(k, va), rb.pose(k, vb)
+                unproven = due <= k
+                open_ = np.nonzero(unproven)[0]
+                low = _pair_bounds(ra, pa, rb, pb, bi[open_], bj[open_])
+                touching = False
+                for n, lo in zip(open_.tolist(), low.tolist()):
+                    if lo > clear:
+                        due[n] = advance(cm, pw[n], k, lo, margin, BAND_M)
+                        last[n] = k
+                        continue
+                    d = exact("distance", *body_pairs[n], k, va, vb)
+                    if d <= margin:
+                        touching = True
+                        due[n] = k + 1
+                    else:
+                        due[n] = advance(cm, pw[n], k, d, margin, BAND_M)
+                        last[n] = k
                 keys: dict[tuple, tuple[str, str | None, str | None]] = {}
-                if d <= margin:
+                if touching:
                     ka = min(len(tr_a.positions) - 1, round(k * dt / tr_a.dt_s))
                     seam, point, line = _label(tr_a, ka, labels.get(a, {}))
-                    for c in world.robot_contacts(a, b):
+                    # pairs proven apart cannot touch; the others are bounded, then collided
+                    cand = [(x, y) for x, y in contact_pairs
+                            if (x, y) not in body_index or unproven[body_index[(x, y)]]]
+                    ci = np.array([p[0] for p in cand], np.int64)
+                    cj = np.array([p[1] for p in cand], np.int64)
+                    cl = _pair_bounds(ra, pa, rb, pb, ci, cj)
+                    found = [cand[n] for n in np.nonzero(cl <= BAND_M)[0].tolist()
+                             if exact("collide", *cand[n], k, va, vb)]
+                    for c in _unique([Contact("robot", ra.rg.labels[x], rb.rg.labels[y]) for x, y in sorted(found)]):
                         keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point)
                 runs.step(k, keys)
-                if d <= margin:
+                if touching:
                     k += 1
                     continue
-                nxt = int(np.searchsorted(both, both[k] + d - margin, side="left"))
+                nxt = int(due.min()) if len(due) else steps
                 if nxt >= steps and k < steps - 1:
                     nxt = steps - 1
                 k = max(k + 1, nxt)
+                if k < steps:  # on through the steps the bounds alone prove free
+                    k, n = skip_robot_pair(k, pos[a], pos[b], _chain_arrays(ra.chain), _chain_arrays(rb.chain),
+                                           ra.kinds, ra.params, ra.radii, rb.kinds, rb.params, rb.radii, bi, bj, pw,
+                                           due, last, cm, margin, BAND_M, REFINE_M, bufs[0], bufs[1])
+                    tested += n
             out[a].extend(runs.finish())
+            del na
     if stats is not None:
-        stats.update({"robot_robot_tested": int(tested), "steps": int(steps)})
+        stats.update({"robot_robot_tested": int(tested), "steps": int(steps),
+                      "fcl_distance": sum(r.counts["fcl_distance"] for r in robs.values()),
+                      "fcl_collide": sum(r.counts["fcl_collide"] for r in robs.values())})
     return out
+
+
+def _chain_arrays(ch) -> tuple:
+    return (ch.parent, ch.placement, ch.kind, ch.axis, ch.column, ch.scale, ch.home, ch.world, ch.geom_joint,
+            ch.geom_placement)

@@ -172,10 +172,14 @@ class CollisionWorld:
         self.plate_names: list[str] = []
         self._plates: list = []
         self._plate_by_geom: dict[int, int] = {}
+        self._plate_meshes_m: list[tuple[np.ndarray, np.ndarray]] = []
+        self._plate_boxes = None
         for mesh in (block.geometry.meshes if block is not None else []):
             if not mesh.faces:
                 continue
-            bvh = fcl_bvh_from_mesh(world_vertices_m(mesh.vertices, self.world_from_object), np.asarray(mesh.faces))
+            verts, faces = world_vertices_m(mesh.vertices, self.world_from_object), np.asarray(mesh.faces)
+            self._plate_meshes_m.append((verts, faces))
+            bvh = fcl_bvh_from_mesh(verts, faces)
             self._plate_by_geom[id(bvh)] = len(self._plates)
             self._plates.append(fcl.CollisionObject(bvh, fcl.Transform()))
             self.plate_names.append(mesh.name)
@@ -265,6 +269,16 @@ class CollisionWorld:
     @property
     def robot_names(self) -> list[str]:
         return list(self._robots)
+
+    @property
+    def plate_boxes(self):
+        """The plates' and their triangles' axis-aligned boxes in {W}, metres
+        (:class:`~olp_core.collision.bounds.PlateBoxes`), in the order of ``plate_names``."""
+        if self._plate_boxes is None:
+            from olp_core.collision.bounds import PlateBoxes
+
+            self._plate_boxes = PlateBoxes(self._plate_meshes_m)
+        return self._plate_boxes
 
     def _place(self, rg: _RobotGeoms, q: np.ndarray) -> None:
         rg.inst.update_collision_placements(q)
