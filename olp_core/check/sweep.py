@@ -120,10 +120,11 @@ def _groups(world: CollisionWorld, robot: str, joint_names: list[str]) -> _Group
 
 
 def _rotation_angles(r: np.ndarray) -> np.ndarray:
-    """Rotation angles (rad) between consecutive rotation matrices (K, 3, 3) → (K-1,)."""
-    rel = np.einsum("kji,kjl->kil", r[:-1], r[1:])
-    c = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
-    return np.arccos(c)
+    """Rotation angles (rad) between consecutive rotation matrices (K, 3, 3) → (K-1,):
+    ``2·asin(‖R₁ - R₀‖_F / 2√2)``, accurate for the small turns between samples."""
+    diff = np.diff(r, axis=0)
+    norm = np.sqrt(np.einsum("kij,kij->k", diff, diff))
+    return 2.0 * np.arcsin(np.minimum(1.0, norm / (2.0 * np.sqrt(2.0))))
 
 
 def motion_bounds(groups: _Groups, positions: np.ndarray, tcp_poses: np.ndarray | None
@@ -536,7 +537,7 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
     clear; a pair's motion bound counts only the joints that move its two geometries).
     Issues go to the first robot of each pair (by name), labelled with its seam and
     motion."""
-    from olp_core.check.sweep_skip import advance, skip_robot_pair
+    from olp_core.check.sweep_skip import advance2, skip_robot_pair
 
     names = sorted(trajectories)
     out: dict[str, list[PointIssue]] = {n: [] for n in names}
@@ -571,20 +572,21 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
             ra, rb = robs[a], robs[b]
             ra._k = rb._k = ra.poses_k = rb.poses_k = -1  # poses are per step of this pair's clock
             tr_a = trajectories[a]
-            na = cols[a].shape[1]
-            cm = np.ascontiguousarray(np.hstack([cols[a], cols[b]]))
             # the distance is over the bodies (tips left out), the contacts over every
             # geometry except pairs both fixed to {W}
             body_pairs = [(x, y) for x in range(ra.n) if x != ra.rg.tip for y in range(rb.n) if y != rb.rg.tip]
             bi = np.array([p[0] for p in body_pairs], np.int64)
             bj = np.array([p[1] for p in body_pairs], np.int64)
-            pw = np.array([np.concatenate([weights[a][x], weights[b][y]]) for x, y in body_pairs]).reshape(
-                len(body_pairs), -1)
+            wa = np.array([weights[a][x] for x, _ in body_pairs]).reshape(len(body_pairs), -1)
+            wb = np.array([weights[b][y] for _, y in body_pairs]).reshape(len(body_pairs), -1)
             due = np.zeros(len(body_pairs), np.int64)
             last = np.zeros(len(body_pairs), np.int64)
             body_index = {pr: n for n, pr in enumerate(body_pairs)}
             contact_pairs = [(x, y) for x in range(ra.n) for y in range(rb.n)
                              if ra.rg.joints[x] != 0 or rb.rg.joints[y] != 0]
+            c_i = np.array([p[0] for p in contact_pairs], np.int64)
+            c_j = np.array([p[1] for p in contact_pairs], np.int64)
+            c_body = np.array([body_index.get(p, -1) for p in contact_pairs], np.int64)
             moved_a = [np.nonzero(weights[a][x])[0] for x in range(ra.n)]
             moved_b = [np.nonzero(weights[b][y])[0] for y in range(rb.n)]
             cache: dict[tuple, float | bool] = {}
@@ -614,7 +616,7 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                 touching = False
                 for n, lo in zip(open_.tolist(), low.tolist()):
                     if lo > clear:
-                        due[n] = advance(cm, pw[n], k, lo, margin, BAND_M)
+                        due[n] = advance2(cols[a], wa[n], cols[b], wb[n], k, lo, margin, BAND_M)
                         last[n] = k
                         continue
                     d = exact("distance", *body_pairs[n], k, va, vb)
@@ -622,20 +624,17 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                         touching = True
                         due[n] = k + 1
                     else:
-                        due[n] = advance(cm, pw[n], k, d, margin, BAND_M)
+                        due[n] = advance2(cols[a], wa[n], cols[b], wb[n], k, d, margin, BAND_M)
                         last[n] = k
                 keys: dict[tuple, tuple[str, str | None, str | None]] = {}
                 if touching:
                     ka = min(len(tr_a.positions) - 1, round(k * dt / tr_a.dt_s))
                     seam, point, line = _label(tr_a, ka, labels.get(a, {}))
                     # pairs proven apart cannot touch; the others are bounded, then collided
-                    cand = [(x, y) for x, y in contact_pairs
-                            if (x, y) not in body_index or unproven[body_index[(x, y)]]]
-                    ci = np.array([p[0] for p in cand], np.int64)
-                    cj = np.array([p[1] for p in cand], np.int64)
-                    cl = _pair_bounds(ra, pa, rb, pb, ci, cj)
-                    found = [cand[n] for n in np.nonzero(cl <= BAND_M)[0].tolist()
-                             if exact("collide", *cand[n], k, va, vb)]
+                    cand = np.nonzero((c_body < 0) | unproven[np.maximum(c_body, 0)])[0]
+                    cl = _pair_bounds(ra, pa, rb, pb, c_i[cand], c_j[cand])
+                    found = [contact_pairs[m] for m in cand[cl <= BAND_M].tolist()
+                             if exact("collide", *contact_pairs[m], k, va, vb)]
                     for c in _unique([Contact("robot", ra.rg.labels[x], rb.rg.labels[y]) for x, y in sorted(found)]):
                         keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point)
                 runs.step(k, keys)
@@ -648,11 +647,11 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                 k = max(k + 1, nxt)
                 if k < steps:  # on through the steps the bounds alone prove free
                     k, n = skip_robot_pair(k, pos[a], pos[b], _chain_arrays(ra.chain), _chain_arrays(rb.chain),
-                                           ra.kinds, ra.params, ra.radii, rb.kinds, rb.params, rb.radii, bi, bj, pw,
-                                           due, last, cm, margin, BAND_M, REFINE_M, bufs[0], bufs[1])
+                                           ra.kinds, ra.params, ra.radii, rb.kinds, rb.params, rb.radii, bi, bj, wa,
+                                           wb, due, last, cols[a], cols[b], margin, BAND_M, REFINE_M, bufs[0],
+                                           bufs[1])
                     tested += n
             out[a].extend(runs.finish())
-            del na
     if stats is not None:
         stats.update({"robot_robot_tested": int(tested), "steps": int(steps),
                       "fcl_distance": sum(r.counts["fcl_distance"] for r in robs.values()),

@@ -54,6 +54,24 @@ def _advance_py(cm, w, k, d, margin, band):
 advance = _jit(_advance_py)
 
 
+def _advance2_py(cm_a, w_a, cm_b, w_b, k, d, margin, band):
+    """:func:`advance` along the sum of two motion bounds ``cm_a · w_a + cm_b · w_b``."""
+    if d <= margin + band:
+        return k + 1
+    target = _motion(cm_a, w_a, k) + _motion(cm_b, w_b, k) + d - margin - band
+    lo, hi = k + 1, cm_a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if _motion(cm_a, w_a, mid) + _motion(cm_b, w_b, mid) >= target:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+advance2 = _jit(_advance2_py)
+
+
 def _renew_py(due, last, k):
     """Whether a proof is bounded again at sample k: it has run out, or more than half of
     it is used up (renewing it with the others keeps the tested samples few)."""
@@ -132,7 +150,7 @@ skip_robot = _jit(_skip_robot_py)
 
 
 def _skip_robot_pair_py(k, pos_a, pos_b, ca, cb, kinds_a, params_a, radii_a, kinds_b, params_b, radii_b, pi, pj,
-                        pair_w, due_pair, last_pair, cm, margin, band, refine_m, poses_a, poses_b):
+                        w_a, w_b, due_pair, last_pair, cm_a, cm_b, margin, band, refine_m, poses_a, poses_b):
     """Robot–robot: from step k, test steps with the bounds alone, moving each pair's
     proof forward, until a step where the bound of a pair (pi, pj) still to prove is at or
     below the margin plus band; returns (that step or the number of steps; steps tested).
@@ -151,7 +169,7 @@ def _skip_robot_pair_py(k, pos_a, pos_b, ca, cb, kinds_a, params_a, radii_a, kin
                 d = pair_bound(poses_a[i], kinds_a[i], params_a[i], radii_a[i], poses_b[j], kinds_b[j], params_b[j],
                                radii_b[j], refine_m)
                 if d > clear:
-                    due_pair[n] = advance(cm, pair_w[n], k, d, margin, band)
+                    due_pair[n] = advance2(cm_a, w_a[n], cm_b, w_b[n], k, d, margin, band)
                     last_pair[n] = k
                 elif due_pair[n] <= k:
                     return k, tested - 1
