@@ -260,13 +260,15 @@ def _fcl_collide(a, b) -> bool:
     return bool(fcl.collide(a, b, fcl.CollisionRequest(), res)) and bool(res.contacts)
 
 
-def _plate_rows(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, objs: list[int]) -> np.ndarray:
-    """Lower bounds (len(objs), P), m, of the distances of geometries ``objs`` to each plate at sample k."""
+def _plate_rows(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, objs: list[int],
+                refine_m: float) -> np.ndarray:
+    """Lower bounds (len(objs), P), m, of the distances of geometries ``objs`` to each plate
+    at sample k; plates farther than ``refine_m`` keep their box distance."""
     from olp_core.collision.bounds import plate_bounds
 
     out = np.empty((len(objs), len(world._plates)))
     plate_bounds(rob.pose(k, values), rob.kinds, rob.params, np.asarray(objs, np.int64), *world.plate_boxes.arrays,
-                 REFINE_M, out)
+                 refine_m, out)
     return out
 
 
@@ -408,8 +410,8 @@ def _block_at(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, un
 
     if not unproven:
         return False, []
-    rows = _plate_rows(world, rob, k, values, unproven)
     clear = margin + BAND_M
+    rows = _plate_rows(world, rob, k, values, unproven, clear)  # the compiled loop renews the proofs
     rg = rob.rg
     near: list[tuple[int, np.ndarray]] = []
     for i, row in zip(unproven, rows):

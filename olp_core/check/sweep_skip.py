@@ -82,7 +82,7 @@ _renew = _jit(_renew_py)
 
 
 def _skip_robot_py(k, pos, parent, placement, kind, axis, column, scale, home, world, geom_joint, geom_placement,
-                   kinds, params, radii, lo, hi, chunk_lo, chunk_hi, chunk_tri, chunk_start, tri_lo, tri_hi, refine_m,
+                   kinds, params, radii, lo, hi, node_lo, node_hi, node_kids, node_tris, root, tri_lo, tri_hi, refine_m,
                    body, tip, contact, cm, obj_w, due, last, pi, pj, pair_w, due_pair, last_pair, flips, margin, band,
                    poses):
     """From sample k (a sample still to test), test samples with the bounds alone, moving
@@ -106,8 +106,8 @@ def _skip_robot_py(k, pos, parent, placement, kind, axis, column, scale, home, w
                     break
                 if not _renew(due[g], last[g], k):
                     continue
-                d = geometry_plates(poses[g], kinds[g], params[g], lo, hi, chunk_lo, chunk_hi, chunk_tri, chunk_start,
-                                    tri_lo, tri_hi, refine_m)
+                d = geometry_plates(poses[g], kinds[g], params[g], lo, hi, node_lo, node_hi, node_kids, node_tris,
+                                    root, tri_lo, tri_hi, refine_m)
                 if d <= clear:
                     if due[g] <= k:
                         return k, tested - 1

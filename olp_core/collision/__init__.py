@@ -9,6 +9,11 @@ pinocchio) on first use:
 - :func:`collision_issues`, :func:`robot_robot_issues` (:mod:`olp_core.collision.along`);
 - :class:`RobotInstance`, :func:`robot_instance_from_model`
   (:mod:`olp_core.collision.robot_instance`).
+
+The collision sweep's compiled parts (numba, loaded on first use) live in
+:mod:`olp_core.collision.chain` (forward kinematics of the collision geometry) and
+:mod:`olp_core.collision.bounds` (lower bounds of geometry–plate and geometry–geometry
+distances); see ``docs/collision.md``.
 """
 
 from __future__ import annotations

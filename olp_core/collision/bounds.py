@@ -74,12 +74,12 @@ def bounding_radii(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
 
 
 class PlateBoxes:
-    """Axis-aligned boxes of the plates, of runs of their triangles and of the triangles,
-    {W}, metres.
+    """Axis-aligned boxes of the plates and a bounding-box tree over each plate's
+    triangles, {W}, metres.
 
-    Each plate's triangles are ordered along the plate's longest side and grouped by
-    :data:`CHUNK`; a group's box holds its triangles' boxes, so a bound visits the
-    triangles of the groups near the geometry only.
+    A plate's tree halves its triangles along the longest side of their box until
+    :data:`LEAF` remain; a bound descends only into the boxes nearer than the best gap
+    found so far.
 
     Parameters
     ----------
@@ -87,36 +87,54 @@ class PlateBoxes:
         One per plate, in the order of the world's plate objects.
     """
 
-    CHUNK = 8
+    LEAF = 4
 
     def __init__(self, meshes) -> None:
-        los, his, tlo, thi, clo, chi, cr = [], [], [], [], [], [], []
-        pstart, n_tri = [0], 0
+        los, his, tlo, thi = [], [], [], []
+        n_lo, n_hi, n_kid, n_tri, roots = [], [], [], [], []
+        n_t = 0
         for v, f in meshes:
             v = np.asarray(v, float)
             tri = v[np.asarray(f, np.int64).reshape(-1, 3)]  # (m, 3, 3)
-            lo, hi = v.min(axis=0), v.max(axis=0)
-            los.append(lo)
-            his.append(hi)
-            order = np.argsort(tri.mean(axis=1)[:, int(np.argmax(hi - lo))], kind="stable")
-            t_lo, t_hi = tri.min(axis=1)[order], tri.max(axis=1)[order]
-            tlo.append(t_lo)
-            thi.append(t_hi)
-            for a in range(0, len(order), self.CHUNK):
-                b = min(a + self.CHUNK, len(order))
-                clo.append(t_lo[a:b].min(axis=0))
-                chi.append(t_hi[a:b].max(axis=0))
-                cr.append((n_tri + a, n_tri + b))
-            n_tri += len(order)
-            pstart.append(len(cr))
+            los.append(v.min(axis=0))
+            his.append(v.max(axis=0))
+            t_lo, t_hi = tri.min(axis=1), tri.max(axis=1)
+            order: list[int] = []
+            roots.append(self._build(t_lo, t_hi, np.arange(len(tri)), order, n_t, n_lo, n_hi, n_kid, n_tri))
+            tlo.append(t_lo[order])
+            thi.append(t_hi[order])
+            n_t += len(tri)
         self.lo = np.array(los, float).reshape(-1, 3)
         self.hi = np.array(his, float).reshape(-1, 3)
         self.tri_lo = np.concatenate(tlo).reshape(-1, 3) if tlo else np.zeros((0, 3))
         self.tri_hi = np.concatenate(thi).reshape(-1, 3) if thi else np.zeros((0, 3))
-        self.chunk_lo = np.array(clo, float).reshape(-1, 3)
-        self.chunk_hi = np.array(chi, float).reshape(-1, 3)
-        self.chunk_tri = np.array(cr, np.int64).reshape(-1, 2)
-        self.chunk_start = np.array(pstart, np.int64)
+        self.node_lo = np.array(n_lo, float).reshape(-1, 3)
+        self.node_hi = np.array(n_hi, float).reshape(-1, 3)
+        self.node_kids = np.array(n_kid, np.int64).reshape(-1, 2)  # children, (-1, -1) for a leaf
+        self.node_tris = np.array(n_tri, np.int64).reshape(-1, 2)  # a leaf's triangle range
+        self.root = np.array(roots, np.int64)
+
+    def _build(self, t_lo, t_hi, idx, order, base, n_lo, n_hi, n_kid, n_tri) -> int:
+        """Append the tree over triangles ``idx`` (plate-local) and return its root node;
+        leaves' triangles go to ``order`` (their global index is ``base`` + position)."""
+        node = len(n_lo)
+        lo, hi = t_lo[idx].min(axis=0), t_hi[idx].max(axis=0)
+        n_lo.append(lo)
+        n_hi.append(hi)
+        n_kid.append([-1, -1])
+        n_tri.append([0, 0])
+        if len(idx) <= self.LEAF:
+            n_tri[node] = [base + len(order), base + len(order) + len(idx)]
+            order.extend(idx.tolist())
+            return node
+        axis = int(np.argmax(hi - lo))
+        centre = 0.5 * (t_lo[idx, axis] + t_hi[idx, axis])
+        srt = idx[np.argsort(centre, kind="stable")]
+        half = len(srt) // 2
+        left = self._build(t_lo, t_hi, srt[:half], order, base, n_lo, n_hi, n_kid, n_tri)
+        right = self._build(t_lo, t_hi, srt[half:], order, base, n_lo, n_hi, n_kid, n_tri)
+        n_kid[node] = [left, right]
+        return node
 
     def __len__(self) -> int:
         return len(self.lo)
@@ -124,14 +142,14 @@ class PlateBoxes:
     @property
     def arrays(self) -> tuple:
         """The arrays the compiled bounds take, in their order."""
-        return (self.lo, self.hi, self.chunk_lo, self.chunk_hi, self.chunk_tri, self.chunk_start,
+        return (self.lo, self.hi, self.node_lo, self.node_hi, self.node_kids, self.node_tris, self.root,
                 self.tri_lo, self.tri_hi)
 
 
-def _jit(fn):
+def _jit(fn, inline: bool = False):
     from numba import njit
 
-    return njit(cache=True, nogil=True)(fn)
+    return njit(cache=True, nogil=True, inline="always" if inline else "never")(fn)
 
 
 def _extent_py(kind, p, r, dx, dy, dz):
@@ -149,7 +167,7 @@ def _extent_py(kind, p, r, dx, dy, dz):
     return p[0] * abs(nx) + p[1] * abs(ny) + p[2] * abs(nz)
 
 
-_extent = _jit(_extent_py)
+_extent = _jit(_extent_py, inline=True)
 
 
 def _gap2_py(cx, cy, cz, sx, sy, sz, lo, hi, i):
@@ -167,34 +185,59 @@ def _gap2_py(cx, cy, cz, sx, sy, sz, lo, hi, i):
     return d2
 
 
-_gap2 = _jit(_gap2_py)
+_gap2 = _jit(_gap2_py, inline=True)
 
 
-def _plate_gap2_py(cx, cy, cz, sx, sy, sz, p, lo, hi, chunk_lo, chunk_hi, chunk_tri, chunk_start, tri_lo, tri_hi,
+def _plate_gap2_py(cx, cy, cz, sx, sy, sz, p, lo, hi, node_lo, node_hi, node_kids, node_tris, root, tri_lo, tri_hi,
                    refine2, below2):
     """Squared lower bound of the distance between the box c ± s and plate p: the plate's
-    box, or within ``refine2`` its nearest triangle box (groups farther than ``below2``,
+    box, or within ``refine2`` its nearest triangle box (boxes farther than ``below2``,
     the best found elsewhere, are skipped: the result is then at least ``below2``)."""
     d2 = _gap2(cx, cy, cz, sx, sy, sz, lo, hi, p)
     if d2 > refine2 or d2 >= below2:
         return d2
     best = below2
-    for c in range(chunk_start[p], chunk_start[p + 1]):
-        if _gap2(cx, cy, cz, sx, sy, sz, chunk_lo, chunk_hi, c) >= best:
+    stack = np.empty(64, np.int64)
+    top = 0
+    stack[0] = root[p]
+    top = 1
+    while top > 0:
+        top -= 1
+        node = stack[top]
+        if _gap2(cx, cy, cz, sx, sy, sz, node_lo, node_hi, node) >= best:
             continue
-        for t in range(chunk_tri[c, 0], chunk_tri[c, 1]):
-            dt = _gap2(cx, cy, cz, sx, sy, sz, tri_lo, tri_hi, t)
-            if dt < best:
-                best = dt
-                if best == 0.0:
-                    return 0.0
+        a, b = node_kids[node, 0], node_kids[node, 1]
+        if a < 0:
+            for t in range(node_tris[node, 0], node_tris[node, 1]):
+                dt = _gap2(cx, cy, cz, sx, sy, sz, tri_lo, tri_hi, t)
+                if dt < best:
+                    best = dt
+                    if best == 0.0:
+                        return 0.0
+            continue
+        ga = _gap2(cx, cy, cz, sx, sy, sz, node_lo, node_hi, a)
+        gb = _gap2(cx, cy, cz, sx, sy, sz, node_lo, node_hi, b)
+        if ga <= gb:  # the nearer child is visited first
+            if gb < best:
+                stack[top] = b
+                top += 1
+            if ga < best:
+                stack[top] = a
+                top += 1
+        else:
+            if ga < best:
+                stack[top] = a
+                top += 1
+            if gb < best:
+                stack[top] = b
+                top += 1
     return best
 
 
-_plate_gap2 = _jit(_plate_gap2_py)
+_plate_gap2 = _jit(_plate_gap2_py, inline=True)
 
 
-def _geometry_plates_py(pose, kind, param, lo, hi, chunk_lo, chunk_hi, chunk_tri, chunk_start, tri_lo, tri_hi,
+def _geometry_plates_py(pose, kind, param, lo, hi, node_lo, node_hi, node_kids, node_tris, root, tri_lo, tri_hi,
                         refine_m):
     """Lower bound (m) of the distance between a posed geometry and the nearest plate."""
     r = pose[:3, :3]
@@ -204,7 +247,7 @@ def _geometry_plates_py(pose, kind, param, lo, hi, chunk_lo, chunk_hi, chunk_tri
     cx, cy, cz = pose[0, 3], pose[1, 3], pose[2, 3]
     best = np.inf
     for p in range(lo.shape[0]):
-        d2 = _plate_gap2(cx, cy, cz, sx, sy, sz, p, lo, hi, chunk_lo, chunk_hi, chunk_tri, chunk_start, tri_lo,
+        d2 = _plate_gap2(cx, cy, cz, sx, sy, sz, p, lo, hi, node_lo, node_hi, node_kids, node_tris, root, tri_lo,
                          tri_hi, refine_m * refine_m, best)
         if d2 < best:
             best = d2
@@ -216,7 +259,7 @@ def _geometry_plates_py(pose, kind, param, lo, hi, chunk_lo, chunk_hi, chunk_tri
 geometry_plates = _jit(_geometry_plates_py)
 
 
-def _plate_bounds_py(poses, kinds, params, objs, lo, hi, chunk_lo, chunk_hi, chunk_tri, chunk_start, tri_lo, tri_hi,
+def _plate_bounds_py(poses, kinds, params, objs, lo, hi, node_lo, node_hi, node_kids, node_tris, root, tri_lo, tri_hi,
                      refine_m, out):
     """out[g, p] = lower bound (m) of the distance between geometry ``objs[g]`` (pose
     ``poses[objs[g]]``) and plate p: the plate's box distance beyond ``refine_m``, else
@@ -229,8 +272,8 @@ def _plate_bounds_py(poses, kinds, params, objs, lo, hi, chunk_lo, chunk_hi, chu
         sz = _extent(kinds[g], params[g], r, 0.0, 0.0, 1.0)
         cx, cy, cz = poses[g, 0, 3], poses[g, 1, 3], poses[g, 2, 3]
         for p in range(lo.shape[0]):
-            out[gi, p] = np.sqrt(_plate_gap2(cx, cy, cz, sx, sy, sz, p, lo, hi, chunk_lo, chunk_hi, chunk_tri,
-                                             chunk_start, tri_lo, tri_hi, refine_m * refine_m, np.inf))
+            out[gi, p] = np.sqrt(_plate_gap2(cx, cy, cz, sx, sy, sz, p, lo, hi, node_lo, node_hi, node_kids,
+                                             node_tris, root, tri_lo, tri_hi, refine_m * refine_m, np.inf))
 
 
 plate_bounds = _jit(_plate_bounds_py)
