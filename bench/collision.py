@@ -211,17 +211,18 @@ def sweep_table(reference: bool) -> None:
     orig, orig_rr = sweep.sweep_issues, sweep.robot_robot_sweep_issues
 
     def timed(world, traj, labels, contact_lines, **kw):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = orig(world, traj, labels, contact_lines, **kw)
-        times[traj.robot] = {"s": time.perf_counter() - t, "issues": len(out), **(kw.get("stats") or {})}
+        times[traj.robot] = {"s": time.perf_counter() - t, "cpu": time.process_time() - c, "issues": len(out),
+                             **(kw.get("stats") or {})}
         captured[traj.robot] = (world, traj, labels, contact_lines, kw, out)
         return out
 
     def timed_rr(world, trajectories, labels, **kw):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = orig_rr(world, trajectories, labels, **kw)
-        times["robot-robot"] = {"s": time.perf_counter() - t, "issues": sum(map(len, out.values())),
-                                **(kw.get("stats") or {})}
+        times["robot-robot"] = {"s": time.perf_counter() - t, "cpu": time.process_time() - c,
+                                "issues": sum(map(len, out.values())), **(kw.get("stats") or {})}
         captured["robot-robot"] = (world, trajectories, labels, kw, out)
         return out
 
@@ -246,29 +247,32 @@ def sweep_table(reference: bool) -> None:
 
         for name, (world, traj, labels, contact_lines, kw, out) in sorted(
                 (k, v) for k, v in captured.items() if k != "robot-robot"):
-            t = time.perf_counter()
+            t = time.process_time()
             ref = sweep_fcl.sweep_issues(world, traj, labels, contact_lines, tcp_poses=kw.get("tcp_poses"),
                                          margin_mm=kw.get("margin_mm", 1.0))
-            ref_times[name] = (time.perf_counter() - t, [i.model_dump() for i in ref] == [i.model_dump() for i in out])
+            ref_times[name] = (time.process_time() - t, [i.model_dump() for i in ref] == [i.model_dump() for i in out])
         if "robot-robot" in captured:
             world, trajectories, labels, kw, out = captured["robot-robot"]
-            t = time.perf_counter()
+            t = time.process_time()
             ref = sweep_fcl.robot_robot_sweep_issues(world, trajectories, labels, margin_mm=kw.get("margin_mm", 1.0))
             same = {k: [i.model_dump() for i in v] for k, v in ref.items()} == \
                 {k: [i.model_dump() for i in v] for k, v in out.items()}
-            ref_times["robot-robot"] = (time.perf_counter() - t, same)
-    print(f"\nfr65 check stage run (read .. check): {total:.1f} s wall, the sweep per robot:")
-    head = f"{'robot':<12}{'samples':>9}{'tested':>8}{'contact':>8}{'fcl dist':>9}{'fcl coll':>9}{'issues':>7}{'s':>7}"
-    print(head + (f"{'ref s':>8}{'same':>6}" if reference else ""))
+            ref_times["robot-robot"] = (time.process_time() - t, same)
+    print(f"\nfr65 check stage run (read .. check): {total:.1f} s wall; the sweep per robot (s: wall, cpu: process "
+          "time; ref: the reference sweep's process time on the same trajectories, same: identical issues):")
+    head = (f"{'robot':<12}{'samples':>9}{'tested':>8}{'contact':>8}{'fcl dist':>9}{'fcl coll':>9}{'issues':>7}"
+            f"{'s':>7}{'cpu':>7}")
+    print(head + (f"{'ref cpu':>8}{'same':>6}" if reference else ""))
     for name, st in times.items():
         samples = st.get("samples", st.get("steps", 0))
         tested = st.get("tested", st.get("robot_robot_tested", 0))
         row = (f"{name:<12}{samples:>9}{tested:>8}{st.get('in_contact', 0):>8}{st.get('fcl_distance', 0):>9}"
-               f"{st.get('fcl_collide', 0):>9}{st['issues']:>7}{st['s']:>7.2f}")
+               f"{st.get('fcl_collide', 0):>9}{st['issues']:>7}{st['s']:>7.2f}{st['cpu']:>7.2f}")
         if name in ref_times:
             row += f"{ref_times[name][0]:>8.2f}{'yes' if ref_times[name][1] else 'NO':>6}"
         print(row)
     print(f"{'total':<12}{'':>9}{'':>8}{'':>8}{'':>9}{'':>9}{'':>7}{sum(s['s'] for s in times.values()):>7.2f}"
+          f"{sum(s['cpu'] for s in times.values()):>7.2f}"
           + (f"{sum(v[0] for v in ref_times.values()):>8.2f}" if reference else ""))
 
 

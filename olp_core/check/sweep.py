@@ -46,6 +46,7 @@ import numpy as np
 
 from olp_core.collision.along import _Runs
 from olp_core.collision.world import Contact, CollisionWorld, _unique
+from olp_core.errors import RobotModelError
 from olp_core.stages import PointIssue
 
 BAND_M = 2e-5
@@ -311,7 +312,13 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     robot = traj.robot
     names = list(traj.joint_names)
     g = _groups(world, robot, names)
-    rob = _Robot(world, robot, names)
+    try:
+        rob = _Robot(world, robot, names)
+    except (RobotModelError, ValueError):  # a joint or shape the bounds do not cover: fcl throughout
+        from olp_core.check import sweep_fcl
+
+        return sweep_fcl.sweep_issues(world, traj, labels, contact_lines, tcp_poses=tcp_poses, margin_mm=margin_mm,
+                                      contact_stride=contact_stride, stats=stats)
     rg = rob.rg
     plates = world._plates
     n_plates = len(plates)
@@ -548,7 +555,12 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
     dt = min(trajectories[n].dt_s for n in names)
     steps = max(round(trajectories[n].duration_s / dt) + 1 for n in names)
     groups = {n: _groups(world, n, list(trajectories[n].joint_names)) for n in names}
-    robs = {n: _Robot(world, n, list(trajectories[n].joint_names)) for n in names}
+    try:
+        robs = {n: _Robot(world, n, list(trajectories[n].joint_names)) for n in names}
+    except (RobotModelError, ValueError):  # a joint or shape the bounds do not cover: fcl throughout
+        from olp_core.check import sweep_fcl
+
+        return sweep_fcl.robot_robot_sweep_issues(world, trajectories, labels, margin_mm=margin_mm, stats=stats)
     # per robot: positions on the common clock, cumulative joint motion, per-geometry weights
     pos: dict[str, np.ndarray] = {}
     cols: dict[str, np.ndarray] = {}
