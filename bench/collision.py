@@ -41,22 +41,24 @@ def fr65_context(tmp: Path):
     read = stages["read"]
     reader_cls = plugins.registry.get("cad_reader", read.use).impl
     reader = reader_cls(reader_cls.Options(**(read.options or {})))
-    ctx.state.read = reader.read(ctx.resolve(read.input), ctx)
+    block = reader.read(ctx.resolve(read.input), ctx)
     cls_ = plugins.registry.get("geometry_classifier", stages["classify"].use).impl
-    ctx.state.classify = cls_(cls_.Options()).classify(ctx.state.read, ctx)
-    return ctx
+    from olp_core.stages import ClassifyInputs
+
+    seams = cls_(cls_.Options()).run(ClassifyInputs(block), ctx)
+    return ctx, block, seams
 
 
-def teaching_configs(ctx) -> list[tuple[str, np.ndarray, bool]]:
+def teaching_configs(ctx, seams) -> list[tuple[str, np.ndarray, bool]]:
     """(robot, joint values deg/mm, at the seam) of every solvable teaching point."""
     from olp_core.errors import UnreachableError
-    from olp_core.kinematics.poses import pose_from_xyzwpr
+    from olp_core.geometry.rotations import pose_from_xyzwpr
     from olp_core.kinematics.solver import RobotSolver
 
     mounts = {m.name: m for m in ctx.cell.robots}
     solvers = {n: RobotSolver(ctx.robot_model(m.model), m, ctx.cell) for n, m in mounts.items()}
     out = []
-    for s in ctx.state.seams.seams:
+    for s in seams.seams:
         x = s.points[0].position[0]
         robot = next((n for n, m in mounts.items() if m.zone and m.zone.contains(x)), next(iter(mounts)))
         for tp in [s.approach, *s.points, s.retreat]:
@@ -104,7 +106,7 @@ def _batched_kernel():
     return batch
 
 
-def query_table(ctx) -> None:
+def query_table(ctx, block, seams) -> None:
     """Part 1: cost per query on fr65's teaching points."""
     import coal
     import fcl
@@ -115,9 +117,9 @@ def query_table(ctx) -> None:
     from olp_core.collision.world import CollisionWorld
 
     t0 = time.perf_counter()
-    world = CollisionWorld.from_context(ctx)
+    world = CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model)
     t_world = time.perf_counter() - t0
-    configs = teaching_configs(ctx)
+    configs = teaching_configs(ctx, seams)
     r1 = [q for r, q, _ in configs if r == "R1"]
     rob = _Robot(world, "R1", world.robot("R1").joint_names)
     rg = rob.rg
@@ -279,7 +281,7 @@ def sweep_table(reference: bool) -> None:
 def main() -> None:
     args = sys.argv[1:]
     with tempfile.TemporaryDirectory() as tmp:
-        query_table(fr65_context(Path(tmp)))
+        query_table(*fr65_context(Path(tmp)))
     if "--no-sweep" not in args:
         sweep_table("--reference" in args)
 

@@ -14,7 +14,6 @@ seed: 65
 cell:
   placement: {x_mm: 1000.0, y_mm: -1500.0, z_mm: 0.0, rz_deg: 0.0}
   gantry:
-    model: dsme-gantry
     span_x_mm: [0.0, 9500.0]
     span_y_mm: [-2500.0, 2500.0]
     span_z_mm: [1000.0, 3500.0]
@@ -33,6 +32,8 @@ stages:
     use: simple-geometry
   - stage: sequence
     use: ga
+  - stage: plan
+    use: standard
   - stage: write
     use: fanuc
     options: {process: arc, weld_speed: schedule, touch: true}

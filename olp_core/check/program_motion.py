@@ -1,6 +1,6 @@
 """Simulating a planned :class:`~olp_core.domain.NeutralProgram` on one robot.
 
-The checker runs the programs the writers write (:func:`olp_core.planning.plan_programs`):
+The checker runs the programs the writers write (:func:`olp_core.plan.steps.plan_programs`):
 home, via points, approach, touch sensing, the weld path, retreat, via points, home.
 Each step becomes a move of :class:`~olp_core.motion.planner.MotionPlanner`:
 
@@ -41,20 +41,23 @@ moves that fail, so the simulation goes on.
 
 Units: mm, mm/s, degrees, % of maximum joint speed; joint values in the controller
 convention (deg, mm for the gantry axes).
+
+Plugins reach this module through :mod:`olp_core.simulate` (docs/simulation.md), which
+re-exports its public names.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from olp_core.errors import UnreachableError
-from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.geometry.rotations import pose_from_xyzwpr
 
 if TYPE_CHECKING:
-    from olp_core.domain import NeutralProgram, Seam, Step
+    from olp_core.domain import NeutralProgram, Seam, SeamPlan, Step
     from olp_core.kinematics.solver import RobotSolver
     from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder
 
@@ -90,6 +93,11 @@ class SeamResult:
     q_approach: np.ndarray
     issues: list[tuple[str, UnreachableError]] = field(default_factory=list)
     candidates_tried: int = 0
+    gantry: dict = field(default_factory=dict)
+    """The mode's gantry values: ``{"station": (4,)}`` (hold), ``{"heading_deg": h}``
+    (track), ``{}`` (floor)."""
+    rule: tuple[float, float] | None = None
+    """(standoff, height) mm of the station rule the seam was planned with (gantry robots)."""
 
 
 def blocks_of_program(program: "NeutralProgram") -> list[tuple[str, Any]]:
@@ -133,16 +141,43 @@ class ProgramSimulator:
         self.stations_mm = list(stations_mm) if stations_mm else []
 
     # ------------------------------------------------------------------ seam planning
-    def _rules(self):
-        """The gantry rules tried per seam: each (standoff, height) of ``stations_mm`` in
-        order (the mount high above and close behind the seam first: the elbow stays
-        high above the plates), then the solver's own rule."""
+    def station_rules(self) -> list:
+        """The gantry station rules (:class:`~olp_core.kinematics.gantry.GantryRule`) tried
+        per seam, in order: each (standoff, height) of ``stations_mm`` (the mount high above
+        and close behind the seam first: the elbow stays high above the plates), then the
+        solver's own rule. Empty for a floor robot."""
         from dataclasses import replace
 
+        if self.base_rule is None:
+            return []
         rules = [replace(self.base_rule, standoff_mm=float(a), height_mm=float(b)) for a, b in self.stations_mm]
         if not any(r == self.base_rule for r in rules):
             rules.append(self.base_rule)
         return rules
+
+    _rules = station_rules  # the former private name
+
+    def station_rule_of(self, point, q_approach) -> Any:
+        """The station rule a seam plan used: the first of :meth:`station_rules` whose
+        gantry values, tracking at ``q_approach``'s heading, put the gantry at
+        ``q_approach[:4]`` for the TCP at ``point`` (a teaching point: ``position`` mm,
+        ``rpy_deg``). The solver's own rule when none matches (or for a floor robot:
+        None). The solver's rule is unchanged afterwards."""
+        s = self.solver
+        if self.base_rule is None:
+            return None
+        q = np.asarray(q_approach, float)
+        t = pose_of_point(point)[None]
+        heading = float(q[3])
+        try:
+            for rule in self.station_rules():
+                s.gantry = rule
+                ups = s.gantry_values(t, heading, heading_deg=heading)[0]
+                if np.allclose(ups, q[:4], atol=1e-6):
+                    return rule
+        finally:
+            s.gantry = self.base_rule
+        return self.base_rule
 
     def _station_modes(self, seam_id: str, steps: list["Step"], program, q_ref) -> list[tuple[str, dict]]:
         s = self.solver
@@ -250,9 +285,17 @@ class ProgramSimulator:
             done += 1
         return out, done, None
 
-    def plan_seam(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray) -> SeamResult:
+    def plan_seam(self, seam_id: str, steps: list["Step"], program, q_ref: np.ndarray,
+                  choice: "SeamPlan | None" = None) -> SeamResult:
         """Choose the gantry mode and the approach configuration for one seam block
-        (``steps[0]`` is the ``move_joint`` to the approach) and plan its moves."""
+        (``steps[0]`` is the ``move_joint`` to the approach) and plan its moves.
+
+        With ``choice`` (a :class:`~olp_core.domain.SeamPlan` of the plan stage) of mode
+        ``hold``/``track``/``floor`` nothing is chosen: the seam's moves are planned from
+        the chosen station rule, gantry values and approach configuration; when they fail
+        the seam is reported as no candidate could weld it (a plan that does not verify)."""
+        if choice is not None and choice.mode in ("hold", "track", "floor"):
+            return self._replay(seam_id, steps, program, q_ref, choice)
         app = program.point(steps[0].point)
         t_app = pose_of_point(app)
         best: tuple[int, UnreachableError, str, np.ndarray] | None = None
@@ -260,7 +303,7 @@ class ProgramSimulator:
         names = _PointNames(self.seams.get(seam_id))
         pts = [program.point(st.point) for st in steps if st.point is not None]
         poses = np.array([pose_of_point(p) for p in pts])
-        rules = self._rules() if self.solver.gantry is not None else [None]
+        rules = self.station_rules() if self.solver.gantry is not None else [None]
         try:
             for rule in rules:
                 if rule is not None:
@@ -274,6 +317,29 @@ class ProgramSimulator:
             if self.base_rule is not None:
                 self.solver.gantry = self.base_rule
         return self._fallback(seam_id, steps, program, q_ref, best, tried)
+
+    def _replay(self, seam_id, steps, program, q_ref, choice: "SeamPlan") -> SeamResult:
+        """The seam's moves from the plan's choice (see :meth:`plan_seam`)."""
+        from dataclasses import replace
+
+        gantry: dict = {}
+        if choice.station is not None:
+            st = choice.station
+            gantry = {"station": np.array([st.x_mm, st.y_mm, st.z_mm, st.heading_deg], float)}
+        elif choice.heading_deg is not None:
+            gantry = {"heading_deg": float(choice.heading_deg)}
+        q0 = np.asarray(choice.approach_joints, float)
+        try:
+            if choice.rule is not None and self.base_rule is not None:
+                self.solver.gantry = replace(self.base_rule, standoff_mm=choice.rule.standoff_mm,
+                                             height_mm=choice.rule.height_mm)
+            motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
+        finally:
+            if self.base_rule is not None:
+                self.solver.gantry = self.base_rule
+        if err is None:
+            return SeamResult(seam_id, motions, choice.mode, q0)
+        return self._fallback(seam_id, steps, program, q_ref, (done, err, choice.mode, q0), 0)
 
     def _try_mode(self, seam_id, steps, program, q_ref, t_app, mode, gantry, pts, poses, names, best, tried):
         """Try one gantry mode: every point solvable, then the approach candidates in turn."""
@@ -291,7 +357,10 @@ class ProgramSimulator:
             tried += 1
             motions, done, err = self._seam_motions(seam_id, steps, program, q0, gantry)
             if err is None:
-                return SeamResult(seam_id, motions, mode, q0, candidates_tried=tried), best, tried
+                g = self.solver.gantry
+                rule = None if g is None else (float(g.standoff_mm), float(g.height_mm))
+                return SeamResult(seam_id, motions, mode, q0, candidates_tried=tried, gantry=dict(gantry),
+                                  rule=rule), best, tried
             if best is None or done > best[0]:
                 best = (done, err, mode, q0)
         return None, best, tried
@@ -405,8 +474,12 @@ def _entry_pose(steps, program) -> np.ndarray:
 
 
 def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.ndarray,
-                   recorder: "TrajectoryRecorder") -> dict[str, Any]:
-    """Simulate ``program`` from ``home`` into ``recorder``.
+                   recorder: "TrajectoryRecorder", choices: "dict[str, SeamPlan] | None" = None,
+                   on_seam: "Callable[[int, int], None] | None" = None) -> dict[str, Any]:
+    """Simulate ``program`` from ``home`` into ``recorder``; with ``choices`` (seam id →
+    the plan's :class:`~olp_core.domain.SeamPlan`) each seam is carried out as planned
+    (:meth:`ProgramSimulator.plan_seam`) instead of chosen again. ``on_seam(done, total)``
+    is called before the first seam and after each.
 
     Returns ``{"labels": {line: (seam, label)}, "seams": [SeamResult], "contact_lines":
     set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...]}``.
@@ -432,6 +505,9 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
         q = move.q_end
 
     blocks = blocks_of_program(program)
+    total = sum(1 for kind, _ in blocks if kind == "seam")
+    report = on_seam or (lambda done, n: None)
+    report(0, total)
     prev_seam_end: np.ndarray | None = None
     for bi, (kind, val) in enumerate(blocks):
         if kind == "home":
@@ -443,8 +519,9 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             plan = None
             if nxt is not None and nxt[0] == "seam":
                 sid, steps = nxt[1]
-                plan = sim.plan_seam(sid, steps, program, q)
+                plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
                 results.append(plan)
+                report(len(results), total)
                 nxt_steps = steps
             for vi, st in enumerate(val):
                 pt = program.point(st.point)
@@ -479,8 +556,9 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             continue
         if kind == "seam":  # a seam without via points before it (not produced by the planner)
             sid, steps = val
-            plan = sim.plan_seam(sid, steps, program, q)
+            plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
             results.append(plan)
+            report(len(results), total)
             add(pl.joint(q, plan.q_approach, steps[0].speed_pct or 100.0), "travel", sid)
             for m in plan.motions:
                 add(m.move, m.label, sid, m.arc)
@@ -511,3 +589,11 @@ def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0
         local = np.clip(ticks[idx] - t0[ln], 0.0, mv.duration_s)
         out[idx] = mv.poses_at_s(mv.s_at(local)) if mv.duration_s > 0 else mv.poses_at_s(np.ones(len(idx)))
     return out
+
+
+def without_final_home(program: "NeutralProgram") -> "NeutralProgram":
+    """``program`` without its closing travel (the trailing via and home moves)."""
+    steps = list(program.steps)
+    while steps and steps[-1].kind in ("home", "move_joint") and steps[-1].seam is None:
+        steps.pop()
+    return program.model_copy(update={"steps": steps})
