@@ -14,8 +14,11 @@ Everything a plugin needs to move a robot exactly as the checker does lives here
 - :func:`record_program`, :func:`blocks_of_program`, :func:`pose_of_point`,
   :func:`tcp_poses_of_samples`, :data:`CONTACT_KINDS`, :class:`SeamResult` — simulating
   a neutral program into a :class:`~olp_core.motion.planner.TrajectoryRecorder`;
-- :func:`collision_probe` — a :class:`CollisionProbe`: collisions of one robot with a
-  block (and itself) at one configuration;
+- :func:`collision_probe` — a :class:`CollisionProbe`: collisions and clearances of one
+  robot with a block (and itself) at one configuration or along a path;
+- :func:`collision_world`, :func:`path_clearance`, :func:`clearance_issues_at` — the check
+  stage's collision sweep with clearances per body for a planner: violations (sample
+  ranges, pair, distance, required clearance, mm) along a path or at one configuration;
 - :data:`INTERPOLATION_S` (5 ms) and :data:`SAMPLE_S` (16 ms): the controller's clocks.
 
 Units: mm, mm/s, degrees; joint values in the controller convention (deg, mm for the
@@ -50,8 +53,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONTACT_KINDS", "INTERPOLATION_S", "SAMPLE_S", "CollisionProbe", "GantryRule", "MotionSettings",
-    "ProgramSimulator", "RobotSolver", "SeamResult", "blocks_of_program", "collision_probe", "pose_of_point",
-    "program_simulator", "record_program", "robot_simulator", "robot_solver", "tcp_poses_of_samples",
+    "ProgramSimulator", "RobotSolver", "SeamResult", "blocks_of_program", "clearance_issues_at", "collision_probe",
+    "collision_world", "path_clearance", "pose_of_point", "program_simulator", "record_program", "robot_simulator",
+    "robot_solver", "tcp_poses_of_samples",
 ]
 
 
@@ -115,35 +119,113 @@ def robot_simulator(robot: "RobotModel", mount: "RobotMount", cell: "Cell", sett
 
 
 class CollisionProbe:
-    """Collisions of one robot with a block and with itself, one configuration at a time.
+    """Collisions and clearances of one robot against a block and itself, one configuration
+    or one path at a time, on the check stage's fast path (compiled lower bounds, python-fcl
+    only for the near pairs) with the same clearances per body
+    (:class:`~olp_core.collision.clearance.Clearances`).
 
-    Build it with :func:`collision_probe`; :meth:`issues_at` answers for a configuration.
+    Build it with :func:`collision_probe`; :meth:`issues_at` answers for a configuration,
+    :meth:`violations_at` and :meth:`path_clearance` give the structured violations.
     """
 
     def __init__(self, world: Any, robot_name: str) -> None:
         self.world = world
         self.robot_name = robot_name
 
+    def violations_at(self, q_urdf: Sequence[float], *, tip_may_touch: bool | None = None) -> list[Any]:
+        """:func:`clearance_issues_at` of this probe's robot at URDF values ``q_urdf``."""
+        return clearance_issues_at(self, self.robot_name, q_urdf, tip_may_touch=tip_may_touch)
+
+    def path_clearance(self, q_samples_urdf: Any, contact_mask: Any = None) -> list[Any]:
+        """:func:`path_clearance` of this probe's robot."""
+        return path_clearance(self, self.robot_name, q_samples_urdf, contact_mask)
+
     def issues_at(self, q_urdf: Sequence[float]) -> list[Any]:
-        """The collisions at URDF joint values ``q_urdf`` (deg; mm for prismatic joints),
-        most serious first; each has a one-line ``detail``. The torch tip may touch the
-        plates within the probe's tip tolerance (a torch at a seam or a touch point)."""
-        return self.world.issues_at(self.robot_name, [float(v) for v in q_urdf], at_seam=True)
+        """The violations at URDF joint values ``q_urdf`` (deg; mm for prismatic joints) as
+        :class:`~olp_core.stages.PointIssue` (reason ``collision``, ``self_collision``,
+        ``clearance``), touching pairs first; each has a one-line ``detail``. The torch tip
+        may touch the plates while the TCP is within the probe's tip tolerance of one (a
+        torch at a seam or a touch point)."""
+        from olp_core.collision.world import REASONS
+        from olp_core.stages import PointIssue
+
+        found = sorted(self.violations_at(q_urdf), key=lambda v: not v.touching)
+        return [PointIssue(seam=None, reason=REASONS[v.kind] if v.touching else "clearance", detail=v.detail)
+                for v in found]
+
+
+def _world_of(world_or_probe: Any) -> Any:
+    return world_or_probe.world if isinstance(world_or_probe, CollisionProbe) else world_or_probe
+
+
+def collision_world(block: "Block | None", cell: "Cell", robot_model: Any, *, clearance_mm: Any = None,
+                    tip_tolerance_mm: float = 2.0) -> Any:
+    """The collision world of a cell, as the check stage builds it: ``block`` (meshes in
+    {O}, mm) at ``cell.placement`` and the cell's robots (``robot_model(name)`` gives a
+    model, e.g. ``ctx.robot_model``), with ``clearance_mm`` (a
+    :class:`~olp_core.collision.clearance.Clearances`, a mapping of its fields, a number
+    for all, or None for the defaults). None when python-fcl is not installed. Pass it to
+    :func:`path_clearance` and :func:`clearance_issues_at`."""
+    try:
+        from olp_core.collision.clearance import Clearances
+        from olp_core.collision.world import CollisionOptions, CollisionWorld
+    except ImportError:
+        return None
+    clr = clearance_mm if isinstance(clearance_mm, Clearances) else \
+        Clearances() if clearance_mm is None else Clearances.model_validate(clearance_mm)
+    opts = CollisionOptions(tip_tolerance_mm=tip_tolerance_mm, clearance_mm=clr)
+    return CollisionWorld.for_cell(block, cell, robot_model, opts)
+
+
+def path_clearance(world_or_probe: Any, robot: str, q_samples_urdf: Any, contact_mask: Any = None) -> list[Any]:
+    """Every sample of a path of ``robot`` checked against the block and itself with the
+    world's clearances per body: a list of
+    :class:`~olp_core.check.clearance_query.Violation` (``first``/``last`` sample index,
+    ``kind`` block/self/robot, bodies ``a``/``b``, ``distance_mm`` the smallest measured,
+    0 when touching, ``required_mm``, a one-line ``detail``), in order of ``first``.
+
+    ``world_or_probe``: a :func:`collision_world` or a :class:`CollisionProbe`;
+    ``q_samples_urdf`` (n, dof): URDF joint values, deg / mm (``Kinematics.to_urdf``);
+    ``contact_mask`` (n bools): the samples where the torch tip is meant to touch (weld,
+    touch search, last approach and first retreat: it is left out there); default none.
+    Each sample is tested or proven free by conservative advancement, samples in violation
+    all tested: the ranges are exact; a range never spans a change of ``contact_mask``.
+    """
+    from olp_core.check.clearance_query import path_violations
+
+    return path_violations(_world_of(world_or_probe), robot, q_samples_urdf, contact_mask)
+
+
+def clearance_issues_at(world_or_probe: Any, robot: str, q_urdf: Sequence[float], *,
+                        tip_may_touch: bool | None = None) -> list[Any]:
+    """The violations (:class:`~olp_core.check.clearance_query.Violation`, sample 0) of
+    ``robot`` at one configuration ``q_urdf`` (URDF, deg / mm). ``tip_may_touch``: True
+    leaves the torch tip out, False checks it as any body, None (the controller's rule)
+    lets it touch while the TCP is within the world's tip tolerance of a plate."""
+    from olp_core.check.clearance_query import violations_at
+
+    return violations_at(_world_of(world_or_probe), robot, q_urdf, tip_may_touch=tip_may_touch)
 
 
 def collision_probe(robot_name: str, robot: "RobotModel", mount: "RobotMount | None", block: "Block | None",
-                    placement: "Placement | None", *, tip_tolerance_mm: float) -> CollisionProbe | None:
+                    placement: "Placement | None", *, tip_tolerance_mm: float,
+                    clearance_mm: Any = None) -> CollisionProbe | None:
     """A :class:`CollisionProbe` for robot ``robot_name`` (model ``robot``, at ``mount``)
     against ``block`` (its meshes in {O}, mm) placed at ``placement`` in {W}; ``block``
     None: self-collision only. ``tip_tolerance_mm``: the torch tip may touch a plate
-    while the TCP is this close to one, mm. None when collision checking (python-fcl) is
-    not installed."""
+    while the TCP is this close to one, mm. ``clearance_mm``: the clearances per body
+    (as :func:`collision_world`; default the check stage's defaults). None when collision
+    checking (python-fcl) is not installed."""
     try:
+        from olp_core.collision.clearance import Clearances
         from olp_core.collision.robot_instance import robot_instance_from_model, world_from_mount
         from olp_core.collision.world import CollisionOptions, CollisionWorld
     except ImportError:
         return None
-    opts = CollisionOptions(tip_tolerance_mm=tip_tolerance_mm, robot_robot=False)
+    clr = clearance_mm if isinstance(clearance_mm, Clearances) else \
+        Clearances() if clearance_mm is None else Clearances.model_validate(clearance_mm)
+    opts = CollisionOptions(tip_tolerance_mm=tip_tolerance_mm, robot_robot=False, clearance_mm=clr)
     inst = robot_instance_from_model(robot_name, robot, world_from_mount(mount), torch_radius_mm=opts.torch_radius_mm,
-                                     tip_radius_mm=opts.tip_radius_mm, tip_length_mm=opts.tip_length_mm)
+                                     tip_radius_mm=opts.tip_radius_mm, tip_length_mm=opts.tip_length_mm,
+                                     nozzle_radius_mm=opts.nozzle_radius_mm, nozzle_length_mm=opts.nozzle_length_mm)
     return CollisionProbe(CollisionWorld(block, [inst], placement, opts), robot_name)

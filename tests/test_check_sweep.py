@@ -24,12 +24,13 @@ def _plate(name, extents_mm, center_mm) -> Mesh:
     return Mesh(name=name, vertices=[tuple(v) for v in b.vertices.tolist()], faces=[tuple(f) for f in b.faces.tolist()])
 
 
-def _world(*plates, self_collision=False):
+def _world(*plates, self_collision=False, clearance_mm=0.0):
     model = load_plugins().registry.get("robot_model", "fanuc_m6ib").impl()
     # the FANUC base frame at J2 height: the URDF root stands 450 mm below it
     inst = robot_instance_from_model("R1", model, transform_from_xyz_rz(0.0, 0.0, 0.0, 0.0))
     blk = Block(name="b", geometry=BlockGeometry(meshes=list(plates)))
-    return CollisionWorld(blk, [inst], options=CollisionOptions(self_collision=self_collision)), model
+    return CollisionWorld(blk, [inst], options=CollisionOptions(self_collision=self_collision,
+                                                                 clearance_mm=clearance_mm)), model
 
 
 def _sweep_traj(model, j1_deg) -> SampledTrajectory:
@@ -179,7 +180,8 @@ def test_robot_robot_sweep_reports_the_reference_intervals():
     model = load_plugins().registry.get("robot_model", "fanuc_m6ib").impl()
     a = robot_instance_from_model("A", model, transform_from_xyz_rz(0.0, 0.0, 0.0, 0.0))
     b = robot_instance_from_model("B", model, transform_from_xyz_rz(1500.0, 0.0, 0.0, 180.0))
-    world = CollisionWorld(Block(name="b", geometry=BlockGeometry(meshes=[])), [a, b])
+    world = CollisionWorld(Block(name="b", geometry=BlockGeometry(meshes=[])), [a, b],
+                           options=CollisionOptions(clearance_mm=0))  # contacts only, as the reference
     k = 1200
     qa = np.zeros((k, 6))
     qa[:, 0] = np.linspace(-60.0, 60.0, k)

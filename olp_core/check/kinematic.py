@@ -21,7 +21,12 @@ Per robot of the plan (``inputs.plan``; the check does not plan again):
    each trajectory — every sample is covered: a sample is either tested with python-fcl or
    proven free because no point of the robot can have moved as far as the clearance
    measured at the last test (conservative advancement) — and robot–robot between the
-   robots, all starting at t = 0.
+   robots, all starting at t = 0. Each body keeps its minimum clearance (option
+   ``clearance_mm``, :mod:`olp_core.collision.clearance`: arm and gantry 25 mm, torch body
+   10 mm, gas nozzle 3 mm, robot–robot 25 mm; the wire tip is left out where it is meant
+   to touch): a violation says how near the body came (``R1/link_4 is 12.3 mm from plate
+   FR66-FL (needs 25 mm) from t=… to t=…``, reason ``clearance``; ``touches`` with reason
+   ``collision`` when they touch). ``clearance_mm: 0`` checks contacts only.
 
 ``cycle_time_s`` is the simulated program time; ``joint_travel_deg`` the summed |Δq| of
 the revolute joints (controller convention) along the samples; ``extra`` has the gantry
@@ -35,6 +40,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import Field
 
+from olp_core.collision.clearance import Clearances
 from olp_core.stages import Checker, CheckReport, Options, PointIssue, RobotCheck
 
 if TYPE_CHECKING:
@@ -52,6 +58,9 @@ class KinematicChecker(Checker):
         collision_every: int = Field(8, ge=1, description="with collision_sweep off: check every n-th 16 ms sample")
         collision_sweep: bool = Field(True, description="cover every sample by conservative advancement")
         collision_margin_mm: float = Field(1.0, ge=0, description="clearance kept in reserve by the sweep, mm")
+        clearance_mm: Clearances = Field(default_factory=Clearances,
+                                         description="minimum clearance per body (arm, gantry, torch_body, gas_nozzle, "
+                                         "wire_tip, robot_robot, links), mm; a number sets all; 0: contacts only")
 
     def run(self, inputs: "CheckInputs", ctx: "StageContext") -> CheckReport:
         o = self.options
@@ -86,7 +95,9 @@ class KinematicChecker(Checker):
                 for rc in report.robots:
                     rc.collisions.extend(found.get(rc.robot, []))
                 report.extra["collision"] = ("every sample (conservative advancement)" if o.collision_sweep
-                                             else f"checked every {o.collision_every} samples")
+                                             else f"checked every {o.collision_every} samples, contacts only")
+                if o.collision_sweep:
+                    report.extra["clearance_mm"] = o.clearance_mm.model_dump()
                 if getattr(self, "sweep_stats", None):
                     report.extra["collision_tests"] = self.sweep_stats
         return report
@@ -106,8 +117,12 @@ class KinematicChecker(Checker):
             return None
         from olp_core.check.program_motion import CONTACT_KINDS
 
-        world = CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model)
+        from olp_core.collision.world import CollisionOptions
+
         o = self.options
+        world = CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model,
+                                        CollisionOptions(clearance_mm=o.clearance_mm if o.collision_sweep else
+                                                         Clearances.contact_only()))
         out: dict[str, list[PointIssue]] = {}
         contact_lines = contact_lines or {n: {ln for ln, (_, k) in labels.get(n, {}).items() if k in CONTACT_KINDS}
                                           for n in trajectories}

@@ -273,18 +273,18 @@ def _plate_rows(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, 
     return out
 
 
-def _pair_bounds(a: _Robot, pa: np.ndarray, b: _Robot, pb: np.ndarray, pi: np.ndarray, pj: np.ndarray
-                 ) -> np.ndarray:
+def _pair_bounds(a: _Robot, pa: np.ndarray, b: _Robot, pb: np.ndarray, pi: np.ndarray, pj: np.ndarray,
+                 refine_m: float = REFINE_M) -> np.ndarray:
     from olp_core.collision.bounds import pair_bounds
 
     out = np.empty(len(pi))
-    pair_bounds(pa, a.kinds, a.params, a.radii, pb, b.kinds, b.params, b.radii, pi, pj, REFINE_M, out)
+    pair_bounds(pa, a.kinds, a.params, a.radii, pb, b.kinds, b.params, b.radii, pi, pj, refine_m, out)
     return out
 
 
 def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], contact_lines: set[int], *,
                  tcp_poses: np.ndarray | None = None, margin_mm: float = 1.0, contact_stride: int = 8,
-                 stats: dict | None = None) -> list[PointIssue]:
+                 stats: dict | None = None, records: list | None = None) -> list[PointIssue]:
     """Robot–block and self-collisions of one robot along every sample of ``traj``.
 
     Parameters
@@ -301,6 +301,8 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
         reported run's span is exact to that many samples.
     stats : filled with the numbers of samples, tested samples, samples in contact, and
         the fcl distance and collide queries made.
+    records : if given, extended with each reported run as ``(k0, k1, kind, a, b, line,
+        distance_mm or None, required_mm)`` (see :class:`~olp_core.collision.along._Runs`).
 
     Returns
     -------
@@ -311,14 +313,17 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
 
     robot = traj.robot
     names = list(traj.joint_names)
-    g = _groups(world, robot, names)
     try:
-        rob = _Robot(world, robot, names)
-    except (RobotModelError, ValueError):  # a joint or shape the bounds do not cover: fcl throughout
+        g, rob, pairs, pair_w = _prepared(world, robot, names)
+    except (RobotModelError, ValueError) as exc:  # a joint or shape the bounds do not cover: fcl throughout
         from olp_core.check import sweep_fcl
 
+        if records is not None or not world.options.clearance_mm.is_contact_only:
+            raise RobotModelError(f"robot {robot}: clearances need the collision bounds: {exc}") from exc
         return sweep_fcl.sweep_issues(world, traj, labels, contact_lines, tcp_poses=tcp_poses, margin_mm=margin_mm,
                                       contact_stride=contact_stride, stats=stats)
+    rob._k = rob.poses_k = -1  # poses are per sample of this trajectory
+    rob.counts = {"fcl_distance": 0, "fcl_collide": 0}
     rg = rob.rg
     plates = world._plates
     n_plates = len(plates)
@@ -331,14 +336,14 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     for i in range(rob.n):
         obj_w[i, n_cols + 1 if i in tool_set else n_cols] = 1.0
     margin = margin_mm / 1000.0
+    clr = np.ascontiguousarray(world.geometry_clearances_m(robot), float)
+    refine = max(REFINE_M, margin + BAND_M + float(clr.max(initial=0.0)) + 0.005)
     runs = _Runs(traj.dt_s)
     line_arr = np.asarray(traj.line, int) if len(traj.line) else np.zeros(k_all, int)
     contact = np.isin(line_arr, np.fromiter(contact_lines, int, len(contact_lines))) if contact_lines else \
         np.zeros(k_all, bool)
     body = [i for i in range(rob.n) if i != g.tip]
     body_arr = np.array(body, np.int64)
-    pairs = _self_pairs(world, robot) if world.options.self_collision else []
-    pair_w = _self_pair_weights(world, robot, names, pairs, g)
     pi = np.array([p[0] for p in pairs], np.int64)
     pj = np.array([p[1] for p in pairs], np.int64)
     due = np.zeros(rob.n, np.int64)  # geometry i proven farther than the margin from the plates before due[i]
@@ -358,8 +363,8 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
         at_seam = bool(contact[k])
         values = pos[k]
         checked = body if (at_seam or g.tip is None) else body + [g.tip]
-        touching, block = _block_at(world, rob, k, values, [i for i in checked if due[i] <= k], due, last, cm,
-                                    obj_w, margin, g.tip) if n_plates else (False, [])
+        touching, block, near_m = _block_at(world, rob, k, values, [i for i in checked if due[i] <= k], due, last,
+                                            cm, obj_w, margin, g.tip, clr) if n_plates else (False, [], {})
         self_touching, selfc = _self_at(rob, k, values, pairs, pi, pj, due_pair, last_pair, cm, pair_w, margin) \
             if pairs else (False, [])
         keys: dict[tuple, tuple[str, str | None, str | None]] = {}
@@ -369,7 +374,9 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
             for c in contacts:
                 if c.accepted or (at_seam and g.tip is not None and c.a == rg.labels[g.tip]):
                     continue
-                keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point)
+                near = near_m.get((c.a, c.b)) if c.kind == "block" else None
+                keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point) if near is None else \
+                    (f"{c.a} touches {c.b}", seam, point, near)
         runs.step(k, keys)
         if touching or self_touching:
             in_contact += 1
@@ -394,40 +401,64 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
         if k < k_all:  # on through the samples the bounds alone prove free
             k, n = skip_robot(k, pos, ch.parent, ch.placement, ch.kind, ch.axis, ch.column, ch.scale, ch.home,
                               ch.world, ch.geom_joint, ch.geom_placement, rob.kinds, rob.params, rob.radii,
-                              *boxes.arrays, REFINE_M, body_arr,
+                              *boxes.arrays, refine, body_arr,
                               tip, contact, cm, obj_w, due, last, pi, pj, pair_w, due_pair, last_pair, flips, margin,
-                              BAND_M, poses_buf)
+                              BAND_M, clr, poses_buf)
             tested += n
     if stats is not None:
         stats.update({"samples": int(k_all), "tested": int(tested), "in_contact": int(in_contact), **rob.counts})
-    return runs.finish()
+    issues = runs.finish()
+    if records is not None:
+        records.extend(runs.records)
+    return issues
+
+
+def _prepared(world: CollisionWorld, robot: str, names: list[str]):
+    """(groups, compiled robot, checked self pairs, their motion weights) of ``robot`` with
+    trajectory columns ``names``, built once per world."""
+    cache = world.__dict__.setdefault("_sweep_prepared", {})
+    key = (robot, tuple(names))
+    if key not in cache:
+        g = _groups(world, robot, names)
+        rob = _Robot(world, robot, names)
+        pairs = _self_pairs(world, robot) if world.options.self_collision else []
+        cache[key] = (g, rob, pairs, _self_pair_weights(world, robot, names, pairs, g))
+    return cache[key]
 
 
 def _block_at(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, unproven: list[int], due, last, cm,
-              obj_w, margin: float, tip: int | None) -> tuple[bool, list[Contact]]:
+              obj_w, margin: float, tip: int | None, clr: np.ndarray
+              ) -> tuple[bool, list[Contact], dict[tuple[str, str], tuple[float, float]]]:
     """Robot–plate test at sample k of the geometries not proven free here.
 
-    Returns whether one of them is within the margin of a plate (fcl's distance) and, if
-    so, the touching pairs as :meth:`CollisionWorld.block_contacts` lists them (geometry
-    then plate order, the tip's last): fcl collide on the pairs whose bound is within the
-    band; when one touches, no distance is needed. Each geometry's proof (``due``,
-    ``last``) moves on from its bound or its fcl distance.
+    ``clr`` (G,) is each geometry's required clearance, m. Returns whether one of them is
+    within its clearance plus the margin of a plate (fcl's distance), the pairs that
+    violate (as :meth:`CollisionWorld.block_contacts` lists them, geometry then plate
+    order, the tip's last; then the clearance violations) and, for the violations of a
+    clearance > 0, (a, b) → (distance mm, required mm).
+
+    Geometries without clearance: fcl collide on the pairs whose bound is within the
+    band; when one touches, no distance is needed. Geometries with clearance c: fcl
+    distance to every plate whose bound is within c plus the margin; a distance below c
+    violates. Each geometry's proof (``due``, ``last``) moves on from its bound or its
+    fcl distance less its clearance.
     """
     from olp_core.check.sweep_skip import advance
 
     if not unproven:
-        return False, []
+        return False, [], {}
     clear = margin + BAND_M
-    rows = _plate_rows(world, rob, k, values, unproven, clear)  # the compiled loop renews the proofs
+    rows = _plate_rows(world, rob, k, values, unproven, clear + float(clr[unproven].max()))
     rg = rob.rg
     near: list[tuple[int, np.ndarray]] = []
+    near_c: list[tuple[int, np.ndarray]] = []
     for i, row in zip(unproven, rows):
-        low = float(row.min())
+        low = float(row.min()) - clr[i]
         if low > clear:
             due[i] = advance(cm, obj_w[i], k, low, margin, BAND_M)
             last[i] = k
         else:
-            near.append((i, row))
+            (near_c if clr[i] > 0.0 else near).append((i, row))
     hits: list[tuple[int, int]] = []
     tip_hits: list[int] = []
     for i, row in near:
@@ -450,11 +481,45 @@ def _block_at(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, un
         else:
             due[i] = advance(cm, obj_w[i], k, d, margin, BAND_M)
             last[i] = k
-    if not touching:
-        return False, []
     out = [Contact("block", rg.labels[i], f"plate {world.plate_names[p]}") for i, p in sorted(hits)]
     out += [Contact("block", rg.labels[tip], f"plate {world.plate_names[p]}") for p in sorted(tip_hits)]
-    return True, _unique(out)
+    near_m: dict[tuple[str, str], tuple[float, float]] = {}
+    for i, row in near_c:
+        need = float(clr[i])
+        d, violated = _clearance_distances(rob, k, values, i, row, world._plates, need + clear, need)
+        if d - need <= margin:
+            touching = True
+            due[i] = k + 1
+        else:
+            due[i] = advance(cm, obj_w[i], k, d - need, margin, BAND_M)
+            last[i] = k
+        for p, dp in violated:
+            c = Contact("block", rg.labels[i], f"plate {world.plate_names[p]}")
+            out.append(c)
+            dm = max(0.0, dp) * 1000.0  # a link may carry several solids: its nearest
+            near_m[(c.a, c.b)] = (min(dm, near_m.get((c.a, c.b), (dm,))[0]), need * 1000.0)
+    if not touching:
+        return False, [], {}
+    return True, _unique(out), near_m
+
+
+def _clearance_distances(rob: _Robot, k: int, values: np.ndarray, i: int, row: np.ndarray, plates, within: float,
+                         need: float) -> tuple[float, list[tuple[int, float]]]:
+    """Geometry i at sample k against the plates whose bound ``row`` is within ``within``
+    (m): fcl's distance to each; returns a lower bound (m) of its distance to all plates
+    (fcl's where measured) and the (plate, distance m) nearer than ``need`` (m)."""
+    rob.place(k, values, (i,))
+    obj = rob.rg.objects[i]
+    near = row <= within
+    d = float(row[~near].min()) if not near.all() else float("inf")
+    violated = []
+    for p in np.nonzero(near)[0].tolist():
+        rob.counts["fcl_distance"] += 1
+        dp = _fcl_distance(obj, plates[p])
+        d = min(d, dp)
+        if dp < need:
+            violated.append((p, dp))
+    return d, violated
 
 
 def _exact_plate_distance(rob: _Robot, k: int, values: np.ndarray, i: int, row: np.ndarray, plates,
@@ -580,6 +645,8 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                                for x in range(robs[n].n)]).reshape(robs[n].n, -1)
     margin = margin_mm / 1000.0
     clear = margin + BAND_M
+    need = world.options.clearance_mm.robot_robot / 1000.0  # the clearance between two robots, m
+    refine = max(REFINE_M, clear + need + 0.005)
     tested = 0
     for i, a in enumerate(names):
         for b in names[i + 1:]:
@@ -626,21 +693,24 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                 pa, pb = ra.pose(k, va), rb.pose(k, vb)
                 unproven = due <= k
                 open_ = np.nonzero(unproven)[0]
-                low = _pair_bounds(ra, pa, rb, pb, bi[open_], bj[open_])
+                low = _pair_bounds(ra, pa, rb, pb, bi[open_], bj[open_], refine) - need
                 touching = False
+                near: list[tuple[int, float]] = []
                 for n, lo in zip(open_.tolist(), low.tolist()):
                     if lo > clear:
                         due[n] = advance2(cols[a], wa[n], cols[b], wb[n], k, lo, margin, BAND_M)
                         last[n] = k
                         continue
                     d = exact("distance", *body_pairs[n], k, va, vb)
-                    if d <= margin:
+                    if need > 0.0 and d < need:
+                        near.append((n, d))
+                    if d - need <= margin:
                         touching = True
                         due[n] = k + 1
                     else:
-                        due[n] = advance2(cols[a], wa[n], cols[b], wb[n], k, d, margin, BAND_M)
+                        due[n] = advance2(cols[a], wa[n], cols[b], wb[n], k, d - need, margin, BAND_M)
                         last[n] = k
-                keys: dict[tuple, tuple[str, str | None, str | None]] = {}
+                keys: dict[tuple, tuple] = {}
                 if touching:
                     ka = min(len(tr_a.positions) - 1, round(k * dt / tr_a.dt_s))
                     seam, point, line = _label(tr_a, ka, labels.get(a, {}))
@@ -650,7 +720,15 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                     found = [contact_pairs[m] for m in cand[cl <= BAND_M].tolist()
                              if exact("collide", *contact_pairs[m], k, va, vb)]
                     for c in _unique([Contact("robot", ra.rg.labels[x], rb.rg.labels[y]) for x, y in sorted(found)]):
-                        keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point)
+                        keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point) if need == 0.0 else \
+                            (f"{c.a} touches {c.b}", seam, point, (0.0, need * 1000.0))
+                    for n, d in sorted(near, key=lambda t: body_pairs[t[0]]):  # nearer than the clearance
+                        x, y = body_pairs[n]
+                        key = ("robot", ra.rg.labels[x], rb.rg.labels[y], line)
+                        prev = keys.get(key)
+                        dm = max(0.0, d) * 1000.0
+                        if prev is None or (len(prev) > 3 and dm < prev[3][0]):
+                            keys[key] = (f"{key[1]} touches {key[2]}", seam, point, (dm, need * 1000.0))
                 runs.step(k, keys)
                 if touching:
                     k += 1
@@ -662,7 +740,7 @@ def robot_robot_sweep_issues(world: CollisionWorld, trajectories: Mapping[str, o
                 if k < steps:  # on through the steps the bounds alone prove free
                     k, n = skip_robot_pair(k, pos[a], pos[b], _chain_arrays(ra.chain), _chain_arrays(rb.chain),
                                            ra.kinds, ra.params, ra.radii, rb.kinds, rb.params, rb.radii, bi, bj, wa,
-                                           wb, due, last, cols[a], cols[b], margin, BAND_M, REFINE_M, bufs[0],
+                                           wb, due, last, cols[a], cols[b], margin, BAND_M, refine, need, bufs[0],
                                            bufs[1])
                     tested += n
             out[a].extend(runs.finish())

@@ -84,10 +84,12 @@ _renew = _jit(_renew_py)
 def _skip_robot_py(k, pos, parent, placement, kind, axis, column, scale, home, world, geom_joint, geom_placement,
                    kinds, params, radii, lo, hi, node_lo, node_hi, node_kids, node_tris, root, tri_lo, tri_hi, refine_m,
                    body, tip, contact, cm, obj_w, due, last, pi, pj, pair_w, due_pair, last_pair, flips, margin, band,
-                   poses):
+                   clr, poses):
     """From sample k (a sample still to test), test samples with the bounds alone, moving
     each proof forward, until a sample where some bound is at or below the margin (plus
-    the band): returns (that sample, or K when the trajectory is covered; samples tested)."""
+    the band): returns (that sample, or K when the trajectory is covered; samples tested).
+    ``clr`` (G,) is each geometry's required clearance to the plates (m): a geometry's
+    bound counts less its clearance."""
     n_k = pos.shape[0]
     clear = margin + band
     n_plates = lo.shape[0]
@@ -107,7 +109,7 @@ def _skip_robot_py(k, pos, parent, placement, kind, axis, column, scale, home, w
                 if not _renew(due[g], last[g], k):
                     continue
                 d = geometry_plates(poses[g], kinds[g], params[g], lo, hi, node_lo, node_hi, node_kids, node_tris,
-                                    root, tri_lo, tri_hi, refine_m)
+                                    root, tri_lo, tri_hi, refine_m) - clr[g]
                 if d <= clear:
                     if due[g] <= k:
                         return k, tested - 1
@@ -150,11 +152,12 @@ skip_robot = _jit(_skip_robot_py)
 
 
 def _skip_robot_pair_py(k, pos_a, pos_b, ca, cb, kinds_a, params_a, radii_a, kinds_b, params_b, radii_b, pi, pj,
-                        w_a, w_b, due_pair, last_pair, cm_a, cm_b, margin, band, refine_m, poses_a, poses_b):
+                        w_a, w_b, due_pair, last_pair, cm_a, cm_b, margin, band, refine_m, clr, poses_a, poses_b):
     """Robot–robot: from step k, test steps with the bounds alone, moving each pair's
     proof forward, until a step where the bound of a pair (pi, pj) still to prove is at or
     below the margin plus band; returns (that step or the number of steps; steps tested).
-    ``ca``/``cb`` are the two chains' arrays as tuples (:class:`GeometryChain` order)."""
+    ``ca``/``cb`` are the two chains' arrays as tuples (:class:`GeometryChain` order);
+    ``clr`` the clearance (m) the two robots keep: a pair's bound counts less it."""
     n_k = pos_a.shape[0]
     clear = margin + band
     tested = 0
@@ -167,7 +170,7 @@ def _skip_robot_pair_py(k, pos_a, pos_b, ca, cb, kinds_a, params_a, radii_a, kin
             if _renew(due_pair[n], last_pair[n], k):
                 i, j = pi[n], pj[n]
                 d = pair_bound(poses_a[i], kinds_a[i], params_a[i], radii_a[i], poses_b[j], kinds_b[j], params_b[j],
-                               radii_b[j], refine_m)
+                               radii_b[j], refine_m) - clr
                 if d > clear:
                     due_pair[n] = advance2(cm_a, w_a[n], cm_b, w_b[n], k, d, margin, band)
                     last_pair[n] = k

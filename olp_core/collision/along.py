@@ -58,28 +58,48 @@ def _label(traj: "Trajectory", k: int, labels: Labels | None) -> tuple[str | Non
 
 
 class _Runs:
-    """Groups contacts of consecutive checked samples into issues."""
+    """Groups contacts of consecutive checked samples into issues.
+
+    ``step`` takes, per key ``(kind, a, b, line)``, ``(text, seam, point)`` for a contact,
+    or ``(text, seam, point, (distance_mm, required_mm))`` for a clearance violation: its
+    issue then says how near ``a`` came to ``b`` over the run (the smallest distance
+    measured) against the clearance required. ``records`` keeps every closed run as
+    ``(k0, k1, kind, a, b, line, distance_mm or None, required_mm)``.
+    """
 
     def __init__(self, dt_s: float) -> None:
         self.dt = dt_s
         self.open: dict[tuple, list] = {}
         self.done: list[tuple[int, PointIssue]] = []
+        self.records: list[tuple] = []
 
-    def step(self, k: int, keys: dict[tuple, tuple[str, str | None, str | None]]) -> None:
+    def step(self, k: int, keys: dict[tuple, tuple]) -> None:
         for key in list(self.open):
             if key not in keys:
                 self._close(key)
-        for key, (text, seam, point) in keys.items():
+        for key, (text, seam, point, *near) in keys.items():
+            d, need = near[0] if near else (None, 0.0)
             if key in self.open:
-                self.open[key][1] = k
+                run = self.open[key]
+                run[1] = k
+                if d is not None and (run[5] is None or d < run[5]):
+                    run[5] = d
             else:
-                self.open[key] = [k, k, text, seam, point]
+                self.open[key] = [k, k, text, seam, point, d, need]
 
     def _close(self, key: tuple) -> None:
-        k0, k1, text, seam, point = self.open.pop(key)
+        k0, k1, text, seam, point, d, need = self.open.pop(key)
         span = (f"at t={k0 * self.dt:.3f} s (sample {k0})" if k0 == k1 else
                 f"from t={k0 * self.dt:.3f} s to t={k1 * self.dt:.3f} s (samples {k0}-{k1})")
-        self.done.append((k0, PointIssue(seam=seam, point=point, reason=REASONS[key[0]], detail=f"{text} {span}")))
+        reason = REASONS[key[0]]
+        if d is not None:
+            a, b = key[1], key[2]
+            text = (f"{a} touches {b} (needs {need:g} mm)" if d <= 0.0 else
+                    f"{a} is {d:.1f} mm from {b} (needs {need:g} mm)")
+            if d > 0.0:
+                reason = "clearance"
+        self.records.append((k0, k1, key[0], key[1], key[2], key[3], d, need))
+        self.done.append((k0, PointIssue(seam=seam, point=point, reason=reason, detail=f"{text} {span}")))
 
     def finish(self) -> list[PointIssue]:
         for key in list(self.open):

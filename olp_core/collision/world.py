@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from olp_core.collision.clearance import Clearances, geometry_clearances_m
 from olp_core.collision.robot_instance import (
     TORCH_NECK,
     TORCH_NOZZLE,
@@ -79,6 +80,9 @@ class CollisionOptions(BaseModel):
     ignore_home_contacts: bool = True
     allowed_pairs: list[tuple[str, str]] = Field(
         default_factory=list, description="extra self-collision pairs to ignore, link names, e.g. [link1, link3]")
+    clearance_mm: Clearances = Field(
+        default_factory=Clearances, description="minimum clearances per body, mm (olp_core.collision.clearance); "
+        "0 for contacts only")
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,7 @@ class _RobotGeoms:
     allowed: set[tuple[int, int]] = field(default_factory=set)
     allowed_why: dict[tuple[int, int], str] = field(default_factory=dict)
     placed_q: np.ndarray | None = None
+    clearances_m: np.ndarray | None = None
 
 
 def _unique(contacts: list[Contact]) -> list[Contact]:
@@ -435,6 +440,14 @@ class CollisionWorld:
         name = self.plate_names[plate] if plate is not None else "?"
         return Clearance(max(d, 0.0) * 1000.0, rg.labels[i], f"plate {name}",
                          tuple(map(float, pts[0] * 1000.0)), tuple(map(float, pts[1] * 1000.0)))  # type: ignore[arg-type]
+
+    def geometry_clearances_m(self, robot: str) -> np.ndarray:
+        """The required clearance to the plates (m) of each geometry of ``robot``
+        (collision-model order), from ``options.clearance_mm``."""
+        rg = self._robots[robot]
+        if rg.clearances_m is None:
+            rg.clearances_m = geometry_clearances_m(rg.inst, rg.labels, rg.joints, self.options.clearance_mm)
+        return rg.clearances_m
 
     def allowed_self_pairs(self, robot: str) -> list[tuple[str, str, str]]:
         """The self-collision pairs not checked for ``robot``: (a, b, why)."""

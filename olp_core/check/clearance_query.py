@@ -1,0 +1,109 @@
+"""Fast clearance queries for a planner or a controller emulator: the check stage's sweep
+(compiled lower bounds, python-fcl only for the near pairs, every body's clearance) on a
+path of configurations or on one configuration.
+
+The public face is :mod:`olp_core.simulate` (:func:`path_clearance`,
+:class:`~olp_core.simulate.CollisionProbe`); see ``docs/simulation.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from olp_core.collision.world import CollisionWorld
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One pair nearer than its clearance over a range of samples.
+
+    ``first``/``last``: sample indices (inclusive) of the range; ``kind``: ``block`` (robot
+    against a plate), ``self`` (the robot against itself) or ``robot``; ``a``/``b``: the
+    two bodies (``R1/link_4``, ``plate FR66-FL``); ``distance_mm``: the smallest distance
+    measured over the range, 0 when they touch; ``required_mm``: the clearance required
+    (0: contact only).
+    """
+
+    first: int
+    last: int
+    kind: str
+    a: str
+    b: str
+    distance_mm: float
+    required_mm: float
+
+    @property
+    def touching(self) -> bool:
+        return self.distance_mm <= 0.0
+
+    @property
+    def detail(self) -> str:
+        """One line: ``R1/link_4 is 12.3 mm from plate FR66-FL (needs 25 mm)`` or
+        ``R1/link_4 touches plate FR66-FL``."""
+        if self.required_mm <= 0.0:
+            return f"{self.a} touches {self.b}"
+        if self.touching:
+            return f"{self.a} touches {self.b} (needs {self.required_mm:g} mm)"
+        return f"{self.a} is {self.distance_mm:.1f} mm from {self.b} (needs {self.required_mm:g} mm)"
+
+
+def path_violations(world: "CollisionWorld", robot: str, q_samples_urdf, contact_mask=None, *,
+                    joint_names: Sequence[str] | None = None, margin_mm: float = 1.0) -> list[Violation]:
+    """Every sample of a path of ``robot`` checked against the plates and itself with the
+    world's clearances (:class:`~olp_core.collision.clearance.Clearances`).
+
+    ``q_samples_urdf`` (n, dof): joint values, URDF convention, deg / mm; ``contact_mask``
+    (n,) bools: the samples where the torch tip is meant to touch (it is left out there;
+    default: nowhere). Every sample is either tested (bounds, fcl for the near pairs) or
+    proven free by conservative advancement from the previous tested sample; samples in
+    violation are all tested, so each range is exact. Ranges never span a change of
+    ``contact_mask``. Returned in order of their first sample.
+    """
+    from olp_core.check.sweep import sweep_issues
+    from olp_core.motion.io import SampledTrajectory
+    from olp_core.motion.trajectory import SAMPLE_S
+
+    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q_samples_urdf, float)))
+    n = len(q)
+    if n == 0:
+        return []
+    mask = np.zeros(n, bool) if contact_mask is None else np.asarray(contact_mask, bool).reshape(-1)
+    if len(mask) != n:
+        raise ValueError(f"contact_mask has {len(mask)} entries for {n} samples")
+    names = list(joint_names) if joint_names is not None else list(world.robot(robot).joint_names)
+    if q.shape[1] != len(names):
+        raise ValueError(f"{q.shape[1]} joint values per sample for robot {robot}'s {len(names)} joints")
+    line = np.concatenate([[1], 1 + np.cumsum(mask[1:] != mask[:-1])]).astype(np.int64)
+    contact_lines = {int(x) for x in np.unique(line[mask])}
+    traj = SampledTrajectory(robot, "", names, q, mask.copy(), line, SAMPLE_S, [])
+    records: list[tuple] = []
+    sweep_issues(world, traj, {}, contact_lines, margin_mm=margin_mm, contact_stride=1, records=records)
+    out = [Violation(int(k0), int(k1), kind, a, b, 0.0 if d is None else float(d), float(need))
+           for k0, k1, kind, a, b, _line, d, need in records]
+    return sorted(out, key=lambda v: (v.first, v.kind, v.a, v.b))
+
+
+def violations_at(world: "CollisionWorld", robot: str, q_urdf, *, tip_may_touch: bool | None = None,
+                  joint_names: Sequence[str] | None = None) -> list[Violation]:
+    """:func:`path_violations` at one configuration (``first == last == 0``).
+
+    ``tip_may_touch``: True leaves the torch tip out (it is meant to touch here), False
+    checks it as any body; None (the controller's rule) lets it touch while the TCP lies
+    within the world's ``tip_tolerance_mm`` of a plate.
+    """
+    q = np.asarray(q_urdf, float).reshape(1, -1)
+    found = path_violations(world, robot, q, [bool(tip_may_touch)], joint_names=joint_names)
+    if tip_may_touch is None and found:
+        from olp_core.collision.robot_instance import TORCH_TIP
+
+        tip = f"{robot}/{TORCH_TIP}"
+        tips = [v for v in found if v.kind == "block" and v.a == tip]
+        if tips:
+            world.place(robot, q[0], joint_names)
+            if world.tcp_plate_distance_mm(robot) <= world.options.tip_tolerance_mm:
+                found = [v for v in found if v not in tips]
+    return found

@@ -1,0 +1,113 @@
+"""Minimum clearances per body: how close each part of a robot may come to the block and
+to another robot (mm), and the required clearance of each collision geometry.
+
+A program that grazes a plate at 0.1 mm is not collision-free in a yard: the block is not
+where the drawing says to within a few millimetres, the torch cable swings and the arm
+deflects. So each body keeps a clearance to the plates (issue 11):
+
+======================  =======  ==========================================================
+body                    default  which geometries
+======================  =======  ==========================================================
+``arm``                 25 mm    robot links moved by a revolute joint (the arm)
+``gantry``              25 mm    links moved by linear axes only, or fixed (the gantry)
+``torch_body``          10 mm    the torch neck / body (``torch_neck``)
+``gas_nozzle``          3 mm     the gas nozzle / cup (``torch_nozzle``)
+``wire_tip``            0 mm     the wire's stick-out (``torch_tip``) off the lines where
+                                 it is meant to touch; on those lines (weld, touch, the
+                                 last approach and first retreat) it is left out
+``robot_robot``         25 mm    between any two geometries of two robots
+``links``               {}       per link name, overriding the above (e.g. ``link_6: 15``)
+======================  =======  ==========================================================
+
+Self-collision (a robot against itself) stays a contact test. ``clearance_mm: 0`` in a
+job (or :meth:`Clearances.contact_only`) sets every clearance to 0: the check then reports
+contacts only, exactly as the contact checker did.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from olp_core.collision.robot_instance import RobotInstance
+
+
+class Clearances(BaseModel):
+    """Minimum clearances per body, mm (a number sets them all)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    arm: float = Field(25.0, ge=0, description="arm links (moved by a revolute joint) to the plates, mm")
+    gantry: float = Field(25.0, ge=0, description="gantry links (moved by linear axes only, or fixed) to the plates, "
+                          "mm")
+    torch_body: float = Field(10.0, ge=0, description="torch neck / body to the plates, mm")
+    gas_nozzle: float = Field(3.0, ge=0, description="gas nozzle (cup) to the plates, mm")
+    wire_tip: float = Field(0.0, ge=0, description="wire stick-out to the plates off the lines where it is meant to "
+                            "touch (there it is left out), mm")
+    robot_robot: float = Field(25.0, ge=0, description="between two robots' geometries, mm")
+    links: dict[str, float] = Field(default_factory=dict,
+                                    description="per link name (e.g. link_6, torch_nozzle), overriding the above, mm")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _number_sets_all(cls, value: Any) -> Any:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            v = float(value)
+            return {k: v for k in ("arm", "gantry", "torch_body", "gas_nozzle", "wire_tip", "robot_robot")}
+        return value
+
+    @model_validator(mode="after")
+    def _links_not_negative(self) -> "Clearances":
+        for name, v in self.links.items():
+            if v < 0:
+                raise ValueError(f"links.{name}: a clearance must be at least 0 mm, got {v}")
+        return self
+
+    @classmethod
+    def contact_only(cls) -> "Clearances":
+        """Every clearance 0: contacts only."""
+        return cls.model_validate(0.0)
+
+    @property
+    def is_contact_only(self) -> bool:
+        return (max(self.arm, self.gantry, self.torch_body, self.gas_nozzle, self.wire_tip, self.robot_robot) == 0.0
+                and not any(self.links.values()))
+
+    def body_of(self, link: str, moved_by_revolute: bool) -> str:
+        """The body group of a geometry on ``link`` (``torch_neck``, ``torch_nozzle``,
+        ``torch_tip`` or a URDF link name): ``torch_body``, ``gas_nozzle``, ``wire_tip``,
+        ``arm`` or ``gantry``."""
+        from olp_core.collision.robot_instance import TORCH_NECK, TORCH_NOZZLE, TORCH_TIP
+
+        return {TORCH_NECK: "torch_body", TORCH_NOZZLE: "gas_nozzle", TORCH_TIP: "wire_tip"}.get(
+            link, "arm" if moved_by_revolute else "gantry")
+
+    def of_link(self, link: str, moved_by_revolute: bool) -> float:
+        """The clearance (mm) of a geometry on ``link``."""
+        if link in self.links:
+            return float(self.links[link])
+        return float(getattr(self, self.body_of(link, moved_by_revolute)))
+
+
+def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list[int],
+                          clearances: Clearances) -> "np.ndarray":
+    """The required clearance (m) of each collision geometry of robot ``inst``, in
+    collision-model order; ``labels`` are ``robot/link`` names, ``joints`` the geometries'
+    Pinocchio joints (a geometry is on the arm when a revolute joint moves it)."""
+    import numpy as np
+
+    pm = inst.pin_model
+
+    def revolute_above(j: int) -> bool:
+        while j > 0:
+            if not pm.joints[j].shortname().startswith("JointModelP"):
+                return True
+            j = pm.parents[j]
+        return False
+
+    return np.array([clearances.of_link(lab.split("/", 1)[1], revolute_above(j)) / 1000.0
+                     for lab, j in zip(labels, joints)], float)

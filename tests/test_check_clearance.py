@@ -1,0 +1,123 @@
+"""Clearances per body in the collision sweep: what measuring every sample with fcl
+reports, the distances in the report, and the single-configuration query."""
+
+from __future__ import annotations
+
+import fcl
+import numpy as np
+import pytest
+
+from olp_core.check.clearance_query import path_violations, violations_at
+from olp_core.check.sweep import sweep_issues
+from olp_core.collision.clearance import Clearances
+from tests.test_check_sweep import _colliding_program, _plate, _world
+
+
+def _brute_force(world, q, mask, names):
+    """(kind, a, b) -> [(first, last, min distance mm, required mm)]: every sample, every
+    geometry against every plate with fcl (distance below the clearance, or collide where
+    the clearance is 0); ranges split where the contact mask changes."""
+    rg = world._robots["R1"]
+    clr = world.geometry_clearances_m("R1")
+    hits: dict[tuple, dict[int, float]] = {}
+    for k, row in enumerate(q):
+        world.place("R1", row, names)
+        for i, obj in enumerate(rg.objects):
+            if i == rg.tip and mask[k]:
+                continue
+            for p, plate in enumerate(world._plates):
+                key = ("block", rg.labels[i], f"plate {world.plate_names[p]}")
+                if clr[i] > 0:
+                    d = fcl.distance(obj, plate, fcl.DistanceRequest(), fcl.DistanceResult())
+                    if d < clr[i]:
+                        hits.setdefault(key, {})
+                        hits[key][k] = min(hits[key].get(k, np.inf), max(0.0, d) * 1000.0)
+                else:
+                    res = fcl.CollisionResult()
+                    if fcl.collide(obj, plate, fcl.CollisionRequest(), res) and res.contacts:
+                        hits.setdefault(key, {})[k] = 0.0
+    out = {}
+    for key, ks in hits.items():
+        runs, cur = [], None
+        for k in sorted(ks):
+            if cur and k == cur[1] + 1 and mask[k] == mask[cur[1]]:
+                cur = [cur[0], k, min(cur[2], ks[k])]
+            else:
+                if cur:
+                    runs.append(tuple(cur))
+                cur = [k, k, ks[k]]
+        runs.append(tuple(cur))
+        need = 1000.0 * float(clr[[i for i, lab in enumerate(rg.labels) if lab == key[1]][0]])
+        out[key] = [(a, b, round(d, 6), need) for a, b, d in runs]
+    return out
+
+
+def _program_with(clearances):
+    _, traj, labels = _colliding_program()
+    world, _ = _world(_plate("post", (20.0, 20.0, 2000.0), (900.0, 0.0, 0.0)),
+                      _plate("table", (400.0, 600.0, 20.0), (900.0, 0.0, -310.0)),
+                      _plate("far", (50.0, 50.0, 50.0), (0.0, 3000.0, 0.0)), clearance_mm=clearances)
+    return world, traj, labels
+
+
+def test_default_clearances_of_the_fanuc_bodies():
+    world, _, _ = _program_with(Clearances())
+    rg = world._robots["R1"]
+    by_label = dict(zip(rg.labels, (1000.0 * world.geometry_clearances_m("R1")).round(6).tolist()))
+    assert by_label == {"R1/base_link": 25.0, "R1/link_1": 25.0, "R1/link_2": 25.0, "R1/link_3": 25.0,
+                        "R1/link_4": 25.0, "R1/link_5": 25.0, "R1/link_6": 25.0, "R1/torch": 25.0,
+                        "R1/torch_tip": 0.0, "R1/torch_nozzle": 3.0, "R1/torch_neck": 10.0}
+    assert Clearances.model_validate(0).is_contact_only
+    assert Clearances(links={"link_6": 15.0}).of_link("link_6", True) == 15.0
+    with pytest.raises(ValueError):
+        Clearances(links={"link_6": -1.0})
+
+
+def test_path_violations_are_what_measuring_every_sample_reports():
+    world, traj, _ = _program_with(Clearances())
+    q = np.asarray(traj.positions[::2], float)  # every other sample: 1501 configurations
+    mask = np.isin(np.asarray(traj.line[::2]), [3, 5])
+    found = path_violations(world, "R1", q, mask, joint_names=traj.joint_names)
+    got: dict[tuple, list] = {}
+    for v in found:
+        got.setdefault((v.kind, v.a, v.b), []).append((v.first, v.last, round(v.distance_mm, 6), v.required_mm))
+    assert got == _brute_force(world, q, mask, list(traj.joint_names))
+    # clearance violations that never touch: the arm passes the table nearer than 25 mm
+    near = [v for v in found if not v.touching]
+    assert near and all(0.0 < v.distance_mm < v.required_mm for v in near)
+    assert "is " in near[0].detail and "mm from plate" in near[0].detail
+
+
+def test_clearance_issues_name_distance_and_required_clearance():
+    world, traj, labels = _program_with(Clearances())
+    issues = sweep_issues(world, traj, labels, {3, 5})
+    reasons = {i.reason for i in issues}
+    assert reasons == {"collision", "clearance"}
+    clear = [i for i in issues if i.reason == "clearance"]
+    assert all(" mm from plate " in i.detail and "(needs " in i.detail for i in clear)
+    # a clearance violation starts no later than the contact it precedes
+    contact, _, _ = _program_with(0.0)
+    first_touch = {i.detail.split(" from t=")[0]: i for i in sweep_issues(contact, traj, labels, {3, 5})}
+    assert len(issues) > len(first_touch)
+
+
+def test_one_configuration_query_measures_the_distance():
+    # the FANUC arm straight, a wall 1 m away in +x, moved until link 6 is ~12 mm from it
+    world, _ = _world(_plate("wall", (20.0, 2000.0, 2000.0), (3000.0, 0.0, 0.0)), clearance_mm=Clearances())
+    rg = world._robots["R1"]
+    q = np.array([0.0, 0.0, -30.0, 0.0, -60.0, 0.0])
+    best = None
+    for x in np.arange(700.0, 1400.0, 1.0):
+        w2, _ = _world(_plate("wall", (20.0, 2000.0, 2000.0), (x, 0.0, 0.0)), clearance_mm=Clearances())
+        w2.place("R1", q)
+        d = min(fcl.distance(o, w2._plates[0], fcl.DistanceRequest(), fcl.DistanceResult())
+                for i, o in enumerate(w2._robots["R1"].objects) if i != w2._robots["R1"].tip)
+        if 0.010 < d < 0.015:
+            best = (w2, d)
+            break
+    assert best is not None
+    w2, d = best
+    found = violations_at(w2, "R1", q, tip_may_touch=True)
+    assert found and min(v.distance_mm for v in found) == pytest.approx(1000.0 * d, abs=1e-9)
+    assert all(v.first == v.last == 0 for v in found)
+    assert violations_at(world, "R1", q) == [] and rg is not None
