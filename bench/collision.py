@@ -6,12 +6,16 @@ self-collision, the distance of every geometry to the plates, one geometry again
 near plate), coal (the same geometry–plate distance), and the compiled lower bounds of
 ``olp_core.collision.bounds`` (one geometry against all plates, the whole robot: pose plus
 every geometry–plate and self pair, and the same batched over all teaching points in one
-compiled loop).
+compiled loop), and the public queries of ``olp_core.simulate`` (``clearance_issues_at``
+per configuration and ``path_clearance`` per sample, contacts only and with the default
+clearances per body).
 
 Part 2 (unless ``--no-sweep``): the check stage of ``jobs/fr65.yaml`` run once (read,
-classify, sequence, check into a temporary folder) with the sweep timed per robot; with
-``--reference`` the reference sweep (``olp_core.check.sweep_fcl``, fcl at every tested
-sample) is timed on the same trajectories and the reported intervals compared.
+classify, sequence, plan, check into a temporary folder, the default clearances) with
+the sweep timed per robot, then the same trajectories swept contacts only
+(``clearance_mm: 0``); with ``--reference`` the reference sweep
+(``olp_core.check.sweep_fcl``, fcl at every tested sample, contacts only) is timed on
+them and the reported intervals compared.
 
 Usage: python bench/collision.py [--no-sweep] [--reference]
 """
@@ -198,9 +202,24 @@ def query_table(ctx, block, seams) -> None:
     t = time.perf_counter()
     batch(values, _chain_arrays(ch), rob.kinds, rob.params, rob.radii, args, pi, pj, res)
     rows.append(("bound: batched, pose + all plates + self pairs", 1e6 * (time.perf_counter() - t) / len(values)))
-    print(f"\n{'query (R1, fr65 teaching points)':<50}{'us/query':>10}{'queries/s':>12}")
+    # the public queries of olp_core.simulate (bounds + fcl for the near pairs, every body's clearance)
+    from olp_core.collision.world import CollisionOptions
+    from olp_core.simulate import clearance_issues_at, path_clearance
+
+    world0 = CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model, CollisionOptions(clearance_mm=0))
+    seam_r1 = [at for r, _, at in configs if r == "R1"]
+    for w, tag in ((world0, "contacts only"), (world, "default clearances")):
+        clearance_issues_at(w, "R1", r1[0], tip_may_touch=True)  # compile, prepare
+        rows.append((f"simulate.clearance_issues_at, {tag}", _per_call(
+            lambda c, _w=w: clearance_issues_at(_w, "R1", c[0], tip_may_touch=c[1]), list(zip(r1, seam_r1)))))
+        path = np.array(r1)
+        t = time.perf_counter()
+        found = path_clearance(w, "R1", path, np.array(seam_r1))
+        rows.append((f"simulate.path_clearance per sample, {tag} ({len(found)} ranges)",
+                     1e6 * (time.perf_counter() - t) / len(path)))
+    print(f"\n{'query (R1, fr65 teaching points)':<62}{'us/query':>10}{'queries/s':>12}")
     for name, us in rows:
-        print(f"{name:<50}{us:>10.1f}{1e6 / us:>12.0f}")
+        print(f"{name:<62}{us:>10.1f}{1e6 / us:>12.0f}")
 
 
 def sweep_table(reference: bool) -> None:
@@ -243,28 +262,57 @@ def sweep_table(reference: bool) -> None:
                 raise
         total = time.perf_counter() - t
     sweep.sweep_issues, sweep.robot_robot_sweep_issues = orig, orig_rr
-    ref_times: dict[str, tuple[float, bool]] = {}
-    if reference:
-        from olp_core.check import sweep_fcl
+    print(f"\nfr65 check stage run (read .. check, default clearances): {total:.1f} s wall; the sweep per robot "
+          "(s: wall, cpu: process time):")
+    _sweep_rows(times, {})
+    # the same trajectories again, contacts only (every clearance 0), against the reference
+    from olp_core.collision.clearance import Clearances
 
-        for name, (world, traj, labels, contact_lines, kw, out) in sorted(
-                (k, v) for k, v in captured.items() if k != "robot-robot"):
+    contact: dict[str, dict] = {}
+    ref_times: dict[str, tuple[float, bool]] = {}
+    for item in captured.values():
+        world = item[0]
+        world.options = world.options.model_copy(update={"clearance_mm": Clearances.contact_only()})
+        for rg in world._robots.values():
+            rg.clearances_m = None
+    for name, (world, traj, labels, contact_lines, kw, _) in sorted(
+            (k, v) for k, v in captured.items() if k != "robot-robot"):
+        st: dict = {}
+        t, c = time.perf_counter(), time.process_time()
+        out = orig(world, traj, labels, contact_lines, tcp_poses=kw.get("tcp_poses"),
+                   margin_mm=kw.get("margin_mm", 1.0), stats=st)
+        contact[name] = {"s": time.perf_counter() - t, "cpu": time.process_time() - c, "issues": len(out), **st}
+        if reference:
+            from olp_core.check import sweep_fcl
+
             t = time.process_time()
             ref = sweep_fcl.sweep_issues(world, traj, labels, contact_lines, tcp_poses=kw.get("tcp_poses"),
                                          margin_mm=kw.get("margin_mm", 1.0))
             ref_times[name] = (time.process_time() - t, [i.model_dump() for i in ref] == [i.model_dump() for i in out])
-        if "robot-robot" in captured:
-            world, trajectories, labels, kw, out = captured["robot-robot"]
+    if "robot-robot" in captured:
+        world, trajectories, labels, kw, _ = captured["robot-robot"]
+        st = {}
+        t, c = time.perf_counter(), time.process_time()
+        out = orig_rr(world, trajectories, labels, margin_mm=kw.get("margin_mm", 1.0), stats=st)
+        contact["robot-robot"] = {"s": time.perf_counter() - t, "cpu": time.process_time() - c,
+                                  "issues": sum(map(len, out.values())), **st}
+        if reference:
+            from olp_core.check import sweep_fcl
+
             t = time.process_time()
             ref = sweep_fcl.robot_robot_sweep_issues(world, trajectories, labels, margin_mm=kw.get("margin_mm", 1.0))
             same = {k: [i.model_dump() for i in v] for k, v in ref.items()} == \
                 {k: [i.model_dump() for i in v] for k, v in out.items()}
             ref_times["robot-robot"] = (time.process_time() - t, same)
-    print(f"\nfr65 check stage run (read .. check): {total:.1f} s wall; the sweep per robot (s: wall, cpu: process "
-          "time; ref: the reference sweep's process time on the same trajectories, same: identical issues):")
+    print("\nthe same trajectories, contacts only (clearance_mm: 0)" +
+          ("; ref: the reference sweep's process time, same: identical issues" if reference else "") + ":")
+    _sweep_rows(contact, ref_times)
+
+
+def _sweep_rows(times: dict[str, dict], ref_times: dict[str, tuple[float, bool]]) -> None:
     head = (f"{'robot':<12}{'samples':>9}{'tested':>8}{'contact':>8}{'fcl dist':>9}{'fcl coll':>9}{'issues':>7}"
             f"{'s':>7}{'cpu':>7}")
-    print(head + (f"{'ref cpu':>8}{'same':>6}" if reference else ""))
+    print(head + (f"{'ref cpu':>8}{'same':>6}" if ref_times else ""))
     for name, st in times.items():
         samples = st.get("samples", st.get("steps", 0))
         tested = st.get("tested", st.get("robot_robot_tested", 0))
@@ -275,7 +323,7 @@ def sweep_table(reference: bool) -> None:
         print(row)
     print(f"{'total':<12}{'':>9}{'':>8}{'':>8}{'':>9}{'':>9}{'':>7}{sum(s['s'] for s in times.values()):>7.2f}"
           f"{sum(s['cpu'] for s in times.values()):>7.2f}"
-          + (f"{sum(v[0] for v in ref_times.values()):>8.2f}" if reference else ""))
+          + (f"{sum(v[0] for v in ref_times.values()):>8.2f}" if ref_times else ""))
 
 
 def main() -> None:

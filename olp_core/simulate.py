@@ -16,6 +16,7 @@ Everything a plugin needs to move a robot exactly as the checker does lives here
   a neutral program into a :class:`~olp_core.motion.planner.TrajectoryRecorder`;
 - :func:`collision_probe` — a :class:`CollisionProbe`: collisions and clearances of one
   robot with a block (and itself) at one configuration or along a path;
+- :class:`~olp_core.collision.clearance.Clearances` — minimum clearances per body (mm);
 - :func:`collision_world`, :func:`path_clearance`, :func:`clearance_issues_at` — the check
   stage's collision sweep with clearances per body for a planner: violations (sample
   ranges, pair, distance, required clearance, mm) along a path or at one configuration;
@@ -41,6 +42,7 @@ from olp_core.check.program_motion import (
     record_program,
     tcp_poses_of_samples,
 )
+from olp_core.collision.clearance import Clearances
 from olp_core.domain.plan import MotionSettings
 from olp_core.kinematics.gantry import GantryRule
 from olp_core.kinematics.solver import RobotSolver
@@ -52,7 +54,7 @@ if TYPE_CHECKING:
     from olp_core.robots import RobotModel
 
 __all__ = [
-    "CONTACT_KINDS", "INTERPOLATION_S", "SAMPLE_S", "CollisionProbe", "GantryRule", "MotionSettings",
+    "CONTACT_KINDS", "INTERPOLATION_S", "SAMPLE_S", "Clearances", "CollisionProbe", "GantryRule", "MotionSettings",
     "ProgramSimulator", "RobotSolver", "SeamResult", "blocks_of_program", "clearance_issues_at", "collision_probe",
     "collision_world", "path_clearance", "pose_of_point", "program_simulator", "record_program", "robot_simulator",
     "robot_solver", "tcp_poses_of_samples",

@@ -65,7 +65,7 @@ def test_default_clearances_of_the_fanuc_bodies():
     rg = world._robots["R1"]
     by_label = dict(zip(rg.labels, (1000.0 * world.geometry_clearances_m("R1")).round(6).tolist()))
     assert by_label == {"R1/base_link": 25.0, "R1/link_1": 25.0, "R1/link_2": 25.0, "R1/link_3": 25.0,
-                        "R1/link_4": 25.0, "R1/link_5": 25.0, "R1/link_6": 25.0, "R1/torch": 25.0,
+                        "R1/link_4": 25.0, "R1/link_5": 25.0, "R1/link_6": 25.0, "R1/torch": 10.0,
                         "R1/torch_tip": 0.0, "R1/torch_nozzle": 3.0, "R1/torch_neck": 10.0}
     assert Clearances.model_validate(0).is_contact_only
     assert Clearances(links={"link_6": 15.0}).of_link("link_6", True) == 15.0
@@ -121,3 +121,20 @@ def test_one_configuration_query_measures_the_distance():
     assert found and min(v.distance_mm for v in found) == pytest.approx(1000.0 * d, abs=1e-9)
     assert all(v.first == v.last == 0 for v in found)
     assert violations_at(world, "R1", q) == [] and rg is not None
+
+
+@pytest.mark.parametrize("clearances", [Clearances(), Clearances.contact_only()])
+def test_one_configuration_is_a_path_of_one_sample(clearances):
+    _, traj, _ = _colliding_program()
+    world, _ = _world(_plate("post", (20.0, 20.0, 2000.0), (900.0, 0.0, 0.0)),
+                      _plate("table", (400.0, 600.0, 20.0), (900.0, 0.0, -310.0)), self_collision=True,
+                      clearance_mm=clearances)
+    names = list(traj.joint_names)
+    seen = 0
+    for k in range(0, len(traj.positions), 40):
+        for tip in (True, False):
+            one = violations_at(world, "R1", traj.positions[k], tip_may_touch=tip, joint_names=names)
+            path = path_violations(world, "R1", traj.positions[k:k + 1], [tip], joint_names=names)
+            assert sorted(one, key=str) == sorted(path, key=str)
+            seen += len(one)
+    assert seen > 100

@@ -89,21 +89,72 @@ def path_violations(world: "CollisionWorld", robot: str, q_samples_urdf, contact
 
 def violations_at(world: "CollisionWorld", robot: str, q_urdf, *, tip_may_touch: bool | None = None,
                   joint_names: Sequence[str] | None = None) -> list[Violation]:
-    """:func:`path_violations` at one configuration (``first == last == 0``).
+    """The violations of ``robot`` at one configuration (``first == last == 0``): what
+    :func:`path_violations` reports for a path of that one sample, without its
+    advancement. One compiled call bounds every geometry against every plate and every
+    checked self pair; fcl measures only the pairs a bound cannot clear (collide where the
+    clearance is 0, distance below it elsewhere).
 
     ``tip_may_touch``: True leaves the torch tip out (it is meant to touch here), False
-    checks it as any body; None (the controller's rule) lets it touch while the TCP lies
+    checks it as any body, None (the controller's rule) lets it touch while the TCP lies
     within the world's ``tip_tolerance_mm`` of a plate.
     """
-    q = np.asarray(q_urdf, float).reshape(1, -1)
-    found = path_violations(world, robot, q, [bool(tip_may_touch)], joint_names=joint_names)
+    from olp_core.check.sweep import BAND_M, REFINE_M, _fcl_collide, _fcl_distance, _pair_bounds, _prepared
+    from olp_core.collision.bounds import plate_bounds
+    from olp_core.errors import RobotModelError
+
+    q = np.ascontiguousarray(np.asarray(q_urdf, float).reshape(-1))
+    names = list(joint_names) if joint_names is not None else list(world.robot(robot).joint_names)
+    if len(q) != len(names):
+        raise ValueError(f"{len(q)} joint values for robot {robot}'s {len(names)} joints")
+    try:
+        g, rob, pairs, _ = _prepared(world, robot, names)
+    except (RobotModelError, ValueError) as exc:
+        raise RobotModelError(f"robot {robot}: clearances need the collision bounds: {exc}") from exc
+    rob._k = rob.poses_k = -1
+    rg = rob.rg
+    clr = world.geometry_clearances_m(robot)
+    poses = rob.pose(0, q)
+    found: list[Violation] = []
+    nearest: dict[tuple[str, str], float] = {}
+    touching: set[tuple[str, str]] = set()
+    if world._plates:
+        objs = np.array([i for i in range(rob.n) if i != g.tip or tip_may_touch is not True], np.int64)
+        rows = np.empty((len(objs), len(world._plates)))
+        plate_bounds(poses, rob.kinds, rob.params, objs, *world.plate_boxes.arrays,
+                     max(REFINE_M, float(clr.max(initial=0.0)) + 0.005), rows)
+        for n, p in zip(*np.nonzero(rows <= np.maximum(clr[objs], BAND_M)[:, None])):
+            i = int(objs[n])
+            rob.place(0, q, (i,))
+            key = (rg.labels[i], f"plate {world.plate_names[p]}")
+            if clr[i] > 0.0:
+                d = _fcl_distance(rg.objects[i], world._plates[p])
+                if d < clr[i]:
+                    nearest[key] = min(nearest.get(key, np.inf), max(0.0, d) * 1000.0)
+            elif rows[n, p] <= BAND_M and _fcl_collide(rg.objects[i], world._plates[p]):
+                touching.add(key)
+    for a, b in sorted(touching):
+        found.append(Violation(0, 0, "block", a, b, 0.0, 0.0))
+    for (a, b), d in sorted(nearest.items()):
+        found.append(Violation(0, 0, "block", a, b, d, 1000.0 * float(clr[rg.labels.index(a)])))
+    if pairs:
+        pi = np.array([x for x, _ in pairs], np.int64)
+        pj = np.array([y for _, y in pairs], np.int64)
+        low = _pair_bounds(rob, poses, rob, poses, pi, pj)
+        selfs = set()
+        for n in np.nonzero(low <= BAND_M)[0].tolist():
+            i, j = pairs[n]
+            rob.place(0, q, (i, j))
+            if _fcl_collide(rg.objects[i], rg.objects[j]):
+                selfs.add((rg.labels[i], rg.labels[j]))
+        found += [Violation(0, 0, "self", a, b, 0.0, 0.0) for a, b in sorted(selfs)]
     if tip_may_touch is None and found:
         from olp_core.collision.robot_instance import TORCH_TIP
 
         tip = f"{robot}/{TORCH_TIP}"
         tips = [v for v in found if v.kind == "block" and v.a == tip]
         if tips:
-            world.place(robot, q[0], joint_names)
+            world.place(robot, q, names)
             if world.tcp_plate_distance_mm(robot) <= world.options.tip_tolerance_mm:
                 found = [v for v in found if v not in tips]
     return found

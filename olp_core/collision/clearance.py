@@ -10,7 +10,8 @@ body                    default  which geometries
 ======================  =======  ==========================================================
 ``arm``                 25 mm    robot links moved by a revolute joint (the arm)
 ``gantry``              25 mm    links moved by linear axes only, or fixed (the gantry)
-``torch_body``          10 mm    the torch neck / body (``torch_neck``)
+``torch_body``          10 mm    the torch neck / body (``torch_neck``, and a link the
+                                 robot model mounts beyond the flange: its torch)
 ``gas_nozzle``          3 mm     the gas nozzle / cup (``torch_nozzle``)
 ``wire_tip``            0 mm     the wire's stick-out (``torch_tip``) off the lines where
                                  it is meant to touch; on those lines (weld, touch, the
@@ -97,10 +98,12 @@ def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list
                           clearances: Clearances) -> "np.ndarray":
     """The required clearance (m) of each collision geometry of robot ``inst``, in
     collision-model order; ``labels`` are ``robot/link`` names, ``joints`` the geometries'
-    Pinocchio joints (a geometry is on the arm when a revolute joint moves it)."""
+    Pinocchio joints. A URDF link mounted beyond the flange (the torch's own body link) is
+    ``torch_body``; a link a revolute joint moves is ``arm``; the others are ``gantry``."""
     import numpy as np
 
     pm = inst.pin_model
+    flange = inst.flange_frame
 
     def revolute_above(j: int) -> bool:
         while j > 0:
@@ -109,5 +112,19 @@ def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list
             j = pm.parents[j]
         return False
 
-    return np.array([clearances.of_link(lab.split("/", 1)[1], revolute_above(j)) / 1000.0
-                     for lab, j in zip(labels, joints)], float)
+    def beyond_flange(frame: int) -> bool:
+        f = pm.frames[frame].parentFrame
+        while f != frame and str(pm.frames[frame].type).endswith(("BODY", "FIXED_JOINT")):
+            if f == flange:
+                return True
+            frame, f = f, pm.frames[f].parentFrame
+        return False
+
+    out = []
+    for go, lab, j in zip(inst.collision_model.geometryObjects, labels, joints):
+        link = lab.split("/", 1)[1]
+        if link not in clearances.links and link == pm.frames[go.parentFrame].name and beyond_flange(go.parentFrame):
+            out.append(clearances.torch_body)
+        else:
+            out.append(clearances.of_link(link, revolute_above(j)))
+    return np.array(out, float) / 1000.0

@@ -1,4 +1,5 @@
-"""Collision checks along a program run: the robot against the real block and itself.
+"""Collision checks along a program run: the robot against the real block and itself,
+with the check stage's geometry and minimum clearances per body.
 
 The probe is the core's (:func:`olp_core.simulate.collision_probe`); this module decides
 when to ask it (every :attr:`RunCollisionProbe.every` samples) and what a collision does:
@@ -19,8 +20,9 @@ if TYPE_CHECKING:
 
 
 class RunCollisionProbe:
-    """Collision checks along the run with :mod:`olp_core.collision` (robot vs the real
-    block, and the robot with itself), every ``every`` samples."""
+    """Collision checks along the run with :func:`olp_core.simulate.collision_probe` (robot
+    vs the real block, and the robot with itself, each body keeping the controller's
+    ``clearance_mm``), every ``every`` samples."""
 
     every = 8
 
@@ -47,7 +49,7 @@ class RunCollisionProbe:
             d = block.deviation
             placement = Placement(x_mm=x + d.x_mm, y_mm=y + d.y_mm, z_mm=z + d.z_mm, rz_deg=rz + d.rz_deg)
         probe = collision_probe(controller.name, controller.robot, controller.mount, geometry, placement,
-                                tip_tolerance_mm=TIP_CONTACT_MM)
+                                tip_tolerance_mm=TIP_CONTACT_MM, clearance_mm=getattr(controller, "clearance_mm", None))
         return None if probe is None else cls(probe)
 
     def check(self, run: "RunState", q) -> None:

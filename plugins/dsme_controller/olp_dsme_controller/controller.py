@@ -37,10 +37,15 @@ class RobotController:
         Collisions (robot vs the real block, robot vs itself) along the run: stop the
         program with a ``collision`` error, or list them in the run's report (the first
         per program line) and go on, or do not check.
+    clearance_mm : optional
+        The minimum clearance per body the collision check holds (as the check stage's
+        ``clearance_mm`` option: a mapping of ``arm``, ``gantry``, ``torch_body``,
+        ``gas_nozzle``, ``wire_tip``, ``robot_robot``, ``links``, or a number for all, mm;
+        0: contacts only). Default: the check stage's defaults.
     """
 
     def __init__(self, name: str, robot: "RobotModel", mount: "RobotMount | None" = None,
-                 gantry: "Gantry | None" = None, collision: str = "stop") -> None:
+                 gantry: "Gantry | None" = None, collision: str = "stop", clearance_mm: Any = None) -> None:
         if collision not in ("stop", "report", "off"):
             raise ValueError(f"collision mode must be stop, report or off, not {collision!r}")
         from olp_core.motion.trajectory import SAMPLE_S
@@ -50,6 +55,7 @@ class RobotController:
         self.mount = mount
         self.gantry = gantry
         self.collision = collision
+        self.clearance_mm = clearance_mm
         self.model_name = robot.name
         self.joint_names = tuple(robot.joint_names)
         self.dt_s = SAMPLE_S
@@ -61,7 +67,8 @@ class RobotController:
         """The controller of robot ``mount`` (its model looked up by ``mount.model``).
 
         ``robot_model``: name → :class:`~olp_core.robots.RobotModel` (e.g.
-        ``ctx.robot_model``); default: the DSME plugin's own models. ``kw``: ``collision``.
+        ``ctx.robot_model``); default: the DSME plugin's own models. ``kw``: ``collision``,
+        ``clearance_mm``.
 
         Raises :class:`~olp_core.errors.UserInputError` for a model the lookup does not know.
         """

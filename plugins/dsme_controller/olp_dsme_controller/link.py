@@ -22,7 +22,7 @@ from __future__ import annotations
 from pathlib import PurePosixPath
 from typing import TYPE_CHECKING, Any, Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from olp_core.stages import ControllerLink, Options
 
@@ -52,6 +52,19 @@ class DsmeControllerLink(ControllerLink):
         collision: Literal["stop", "report", "off"] = Field(
             "report", description="embedded emulator: a collision stops the program, is reported, or is not checked")
         prefer_job_program: bool = Field(True, description="send the job program (ARCON with values) when written")
+        clearance_mm: float | dict[str, Any] | None = Field(
+            None, description="embedded emulator: minimum clearance per body its collision check holds (as the check "
+            "stage's clearance_mm: arm, gantry, torch_body, gas_nozzle, wire_tip, robot_robot, links; a number for "
+            "all; 0: contacts only), mm; default the check stage's defaults")
+
+        @field_validator("clearance_mm")
+        @classmethod
+        def _clearances(cls, value: Any) -> Any:
+            if value is not None:
+                from olp_core.simulate import Clearances
+
+                Clearances.model_validate(value)
+            return value
 
     def run(self, inputs: "LinkInputs", ctx: "StageContext") -> "LinkReport":
         from olp_core.errors import ControllerError, UserInputError
@@ -109,7 +122,8 @@ class DsmeControllerLink(ControllerLink):
         o = self.options
 
         def factory(mount: Any, gantry: Any) -> RobotController:
-            return RobotController(mount.name, ctx.robot_model(mount.model), mount, gantry, collision=o.collision)
+            return RobotController(mount.name, ctx.robot_model(mount.model), mount, gantry, collision=o.collision,
+                                   clearance_mm=o.clearance_mm)
 
         return BackgroundEmulator(list(ctx.cell.robots), gantry=ctx.cell.gantry, speed=o.speed,
                                   controller_factory=factory).start()
