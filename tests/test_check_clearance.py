@@ -138,3 +138,27 @@ def test_one_configuration_is_a_path_of_one_sample(clearances):
             assert sorted(one, key=str) == sorted(path, key=str)
             seen += len(one)
     assert seen > 100
+
+
+def test_the_public_probe_answers_as_the_checker_world():
+    from olp_core.domain.block import Block, BlockGeometry
+    from olp_core.domain.cell import Placement
+    from olp_core.plugins import load_plugins
+    from olp_core.simulate import clearance_issues_at, collision_probe, path_clearance
+
+    plates = [_plate("post", (20.0, 20.0, 2000.0), (900.0, 0.0, 0.0)),
+              _plate("table", (400.0, 600.0, 20.0), (900.0, 0.0, -310.0))]
+    _, traj, _ = _colliding_program()
+    world, _ = _world(*plates, self_collision=True, clearance_mm=Clearances())
+    model = load_plugins().registry.get("robot_model", "fanuc_m6ib").impl()
+    probe = collision_probe("R1", model, None, Block(name="b", geometry=BlockGeometry(meshes=plates)), Placement(),
+                            tip_tolerance_mm=2.0)
+    q = np.asarray(traj.positions[::3])
+    mask = np.isin(np.asarray(traj.line[::3]), [3, 5])
+    got = path_clearance(probe, "R1", q, mask)
+    assert got == path_violations(world, "R1", q, mask) and len(got) > 20
+    k = got[0].first
+    assert clearance_issues_at(probe, "R1", q[k], tip_may_touch=bool(mask[k])) == \
+        violations_at(world, "R1", q[k], tip_may_touch=bool(mask[k]))
+    issues = probe.issues_at(q[k])
+    assert issues and {i.reason for i in issues} <= {"collision", "self_collision", "clearance"}
