@@ -129,14 +129,16 @@ def violations_at(world: "CollisionWorld", robot: str, q_urdf, *, tip_may_touch:
             key = (rg.labels[i], f"plate {world.plate_names[p]}")
             if clr[i] > 0.0:
                 d = _fcl_distance(rg.objects[i], world._plates[p])
-                if d < clr[i]:
-                    nearest[key] = min(nearest.get(key, np.inf), max(0.0, d) * 1000.0)
+                if d < clr[i]:  # a link may carry several solids: the most violating
+                    dm, need = max(0.0, d) * 1000.0, 1000.0 * float(clr[i])
+                    if key not in nearest or dm - need < nearest[key][0] - nearest[key][1]:
+                        nearest[key] = (dm, need)
             elif rows[n, p] <= BAND_M and _fcl_collide(rg.objects[i], world._plates[p]):
                 touching.add(key)
     for a, b in sorted(touching):
         found.append(Violation(0, 0, "block", a, b, 0.0, 0.0))
-    for (a, b), d in sorted(nearest.items()):
-        found.append(Violation(0, 0, "block", a, b, d, 1000.0 * float(clr[rg.labels.index(a)])))
+    for (a, b), (d, need) in sorted(nearest.items()):
+        found.append(Violation(0, 0, "block", a, b, d, need))
     if pairs:
         pi = np.array([x for x, _ in pairs], np.int64)
         pj = np.array([y for _, y in pairs], np.int64)

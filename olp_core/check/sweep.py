@@ -496,8 +496,10 @@ def _block_at(world: CollisionWorld, rob: _Robot, k: int, values: np.ndarray, un
         for p, dp in violated:
             c = Contact("block", rg.labels[i], f"plate {world.plate_names[p]}")
             out.append(c)
-            dm = max(0.0, dp) * 1000.0  # a link may carry several solids: its nearest
-            near_m[(c.a, c.b)] = (min(dm, near_m.get((c.a, c.b), (dm,))[0]), need * 1000.0)
+            dm = max(0.0, dp) * 1000.0  # a link may carry several solids: the most violating
+            prev = near_m.get((c.a, c.b))
+            if prev is None or dm - need * 1000.0 < prev[0] - prev[1]:
+                near_m[(c.a, c.b)] = (dm, need * 1000.0)
     if not touching:
         return False, [], {}
     return True, _unique(out), near_m

@@ -10,9 +10,12 @@ body                    default  which geometries
 ======================  =======  ==========================================================
 ``arm``                 25 mm    robot links moved by a revolute joint (the arm)
 ``gantry``              25 mm    links moved by linear axes only, or fixed (the gantry)
-``torch_body``          10 mm    the torch neck / body (``torch_neck``, and a link the
-                                 robot model mounts beyond the flange: its torch)
-``gas_nozzle``          3 mm     the gas nozzle / cup (``torch_nozzle``)
+``torch_body``          10 mm    the torch neck / body (``torch_neck``, and the geometries
+                                 of a link the robot model mounts beyond the flange, its
+                                 torch, except its nozzle)
+``gas_nozzle``          3 mm     the gas nozzle / cup (``torch_nozzle``, and a torch-link
+                                 geometry within the stick-out plus the nozzle's length
+                                 and radius of the TCP)
 ``wire_tip``            0 mm     the wire's stick-out (``torch_tip``) off the lines where
                                  it is meant to touch; on those lines (weld, touch, the
                                  last approach and first retreat) it is left out
@@ -95,15 +98,24 @@ class Clearances(BaseModel):
 
 
 def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list[int],
-                          clearances: Clearances) -> "np.ndarray":
+                          clearances: Clearances, nozzle_reach_mm: float = 84.0) -> "np.ndarray":
     """The required clearance (m) of each collision geometry of robot ``inst``, in
     collision-model order; ``labels`` are ``robot/link`` names, ``joints`` the geometries'
-    Pinocchio joints. A URDF link mounted beyond the flange (the torch's own body link) is
-    ``torch_body``; a link a revolute joint moves is ``arm``; the others are ``gantry``."""
+    Pinocchio joints. A geometry of a URDF link mounted beyond the flange (the torch's own
+    link) is ``gas_nozzle`` when it lies within ``nozzle_reach_mm`` of the TCP (the wire's
+    stick-out plus the nozzle's length and radius), else ``torch_body``; a link a revolute
+    joint moves is ``arm``; the others are ``gantry``."""
     import numpy as np
 
     pm = inst.pin_model
     flange = inst.flange_frame
+    tcp_in_joint = (pm.frames[flange].placement.homogeneous @ inst.tcp_in_flange)[:3, 3]
+
+    def near_tcp(go) -> bool:
+        g = go.geometry
+        g.computeLocalAABB()
+        c = go.placement.translation + go.placement.rotation @ np.asarray(g.aabb_center, float)
+        return 1000.0 * (float(np.linalg.norm(c - tcp_in_joint)) + float(g.aabb_radius)) <= nozzle_reach_mm + 1.0
 
     def revolute_above(j: int) -> bool:
         while j > 0:
@@ -124,7 +136,8 @@ def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list
     for go, lab, j in zip(inst.collision_model.geometryObjects, labels, joints):
         link = lab.split("/", 1)[1]
         if link not in clearances.links and link == pm.frames[go.parentFrame].name and beyond_flange(go.parentFrame):
-            out.append(clearances.torch_body)
+            same_joint = int(go.parentJoint) == int(pm.frames[flange].parentJoint)
+            out.append(clearances.gas_nozzle if same_joint and near_tcp(go) else clearances.torch_body)
         else:
             out.append(clearances.of_link(link, revolute_above(j)))
     return np.array(out, float) / 1000.0

@@ -446,7 +446,9 @@ class CollisionWorld:
         (collision-model order), from ``options.clearance_mm``."""
         rg = self._robots[robot]
         if rg.clearances_m is None:
-            rg.clearances_m = geometry_clearances_m(rg.inst, rg.labels, rg.joints, self.options.clearance_mm)
+            o = self.options
+            rg.clearances_m = geometry_clearances_m(rg.inst, rg.labels, rg.joints, o.clearance_mm,
+                                                    o.tip_length_mm + o.nozzle_length_mm + o.nozzle_radius_mm)
         return rg.clearances_m
 
     def allowed_self_pairs(self, robot: str) -> list[tuple[str, str, str]]:

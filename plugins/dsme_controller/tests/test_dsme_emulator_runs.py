@@ -32,11 +32,9 @@ def program(name: str, lines: list[str], points: dict[str, tuple[str, str]]) -> 
 DOWN = "180 0 0"  # torch pointing straight down
 
 
-def contacts_only(mount, gantry):
-    """A controller whose collision check holds no clearance (contacts only): the touch
-    program below brings the torch body 5.5 to 9 mm from the web while the wire touches it,
-    nearer than the default 10 mm (see test_default_clearances_stop_the_touch_program)."""
-    return RobotController.for_mount(mount, gantry, clearance_mm=0)
+def controller_with(clearance_mm):
+    """A controller factory whose collision check holds ``clearance_mm``."""
+    return lambda mount, gantry: RobotController.for_mount(mount, gantry, clearance_mm=clearance_mm)
 
 
 def weld_program(name: str, x0: float) -> dict[str, bytes]:
@@ -174,7 +172,7 @@ def touch_program(approach_z: float = 450.0) -> dict[str, bytes]:
 @pytest.mark.parametrize("dev", [(2.7, -1.8, 3.1), (-4.0, 3.5, -2.2)])
 def test_touch_sensing_finds_the_injected_block_offset(dev):
     world = block_world(Deviation(*dev))
-    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=world, controller_factory=contacts_only) as emu:
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=world) as emu:
         with DsmeClient(emu.host, emu.port) as c:
             st, tr = run(c, "R1", "TCH", touch_program())
     assert st["state"] == "done", st["error"]
@@ -198,7 +196,7 @@ def test_touch_sensing_finds_the_injected_block_offset(dev):
 def test_collision_with_the_block_stops_the_program_at_its_line():
     """An approach point too low makes the joint move swing the torch through the web."""
     with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world(),
-                            controller_factory=contacts_only) as emu:
+                            controller_factory=controller_with(0)) as emu:  # contacts only
         with DsmeClient(emu.host, emu.port) as c:
             st, _ = run(c, "R1", "TCH", touch_program(approach_z=150.0))
             assert st["state"] == "error" and st["error"]["code"] == "collision"
@@ -207,14 +205,22 @@ def test_collision_with_the_block_stops_the_program_at_its_line():
             assert st["state"] == "done"
 
 
-def test_default_clearances_stop_the_touch_program():
-    """With the check stage's clearances (torch body 10 mm) the controller stops the touch
-    program where its torch body passes the web nearer than that, and says how near."""
-    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world()) as emu:
+def test_clearances_stop_the_program_where_a_body_comes_nearer():
+    """The touch program keeps the default clearances (it runs to END in the tests above);
+    asking the gas nozzle for 8 mm stops it where the nozzle passes the web nearer, with
+    the distance; the too-low approach is stopped at its line by the torch body's 10 mm."""
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world(),
+                            controller_factory=controller_with({"gas_nozzle": 8.0})) as emu:
         with DsmeClient(emu.host, emu.port) as c:
             st, _ = run(c, "R1", "TCH", touch_program())
-    assert st["state"] == "error" and st["error"]["code"] == "collision" and st["error"]["line"] == 6
-    assert st["error"]["message"] == "collision: R1/torch is 5.5 mm from plate web (needs 10 mm)"
+    assert st["state"] == "error" and st["error"]["code"] == "collision"
+    assert (st["error"]["line"], st["error"]["message"]) == \
+        (6, "collision: R1/torch is 5.5 mm from plate web (needs 8 mm)")
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world()) as emu:
+        with DsmeClient(emu.host, emu.port) as c:
+            st, _ = run(c, "R1", "TCH", touch_program(approach_z=150.0))
+    assert (st["error"]["line"], st["error"]["message"]) == \
+        (4, "collision: R1/torch is 3.3 mm from plate web (needs 10 mm)")
 
 
 def test_touch_without_a_plate_in_reach_stops_with_the_line():
@@ -234,7 +240,7 @@ def test_block_transfer_then_touch_over_the_wire():
     block = Block(name="B", geometry=BlockGeometry(meshes=[
         Mesh(name=n, vertices=[tuple(map(float, p)) for p in v], faces=[tuple(map(int, f)) for f in fc])
         for n, v, fc in w.meshes]))
-    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, controller_factory=contacts_only) as emu:
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0) as emu:
         with DsmeClient(emu.host, emu.port) as c:
             st, _ = run(c, "R1", "TCH", touch_program())
             assert st["error"]["code"] == "touch"  # no geometry yet: the emulator says so
