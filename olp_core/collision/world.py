@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from olp_core.collision.clearance import Clearances, geometry_clearances_m
 from olp_core.collision.robot_instance import (
     TORCH_NECK,
     TORCH_NOZZLE,
@@ -79,6 +80,9 @@ class CollisionOptions(BaseModel):
     ignore_home_contacts: bool = True
     allowed_pairs: list[tuple[str, str]] = Field(
         default_factory=list, description="extra self-collision pairs to ignore, link names, e.g. [link1, link3]")
+    clearance_mm: Clearances = Field(
+        default_factory=Clearances, description="minimum clearances per body, mm (olp_core.collision.clearance); "
+        "0 for contacts only")
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,7 @@ class _RobotGeoms:
     allowed: set[tuple[int, int]] = field(default_factory=set)
     allowed_why: dict[tuple[int, int], str] = field(default_factory=dict)
     placed_q: np.ndarray | None = None
+    clearances_m: np.ndarray | None = None
 
 
 def _unique(contacts: list[Contact]) -> list[Contact]:
@@ -171,10 +176,14 @@ class CollisionWorld:
         self.plate_names: list[str] = []
         self._plates: list = []
         self._plate_by_geom: dict[int, int] = {}
+        self._plate_meshes_m: list[tuple[np.ndarray, np.ndarray]] = []
+        self._plate_boxes = None
         for mesh in (block.geometry.meshes if block is not None else []):
             if not mesh.faces:
                 continue
-            bvh = fcl_bvh_from_mesh(world_vertices_m(mesh.vertices, self.world_from_object), np.asarray(mesh.faces))
+            verts, faces = world_vertices_m(mesh.vertices, self.world_from_object), np.asarray(mesh.faces)
+            self._plate_meshes_m.append((verts, faces))
+            bvh = fcl_bvh_from_mesh(verts, faces)
             self._plate_by_geom[id(bvh)] = len(self._plates)
             self._plates.append(fcl.CollisionObject(bvh, fcl.Transform()))
             self.plate_names.append(mesh.name)
@@ -264,6 +273,16 @@ class CollisionWorld:
     @property
     def robot_names(self) -> list[str]:
         return list(self._robots)
+
+    @property
+    def plate_boxes(self):
+        """The plates' and their triangles' axis-aligned boxes in {W}, metres
+        (:class:`~olp_core.collision.bounds.PlateBoxes`), in the order of ``plate_names``."""
+        if self._plate_boxes is None:
+            from olp_core.collision.bounds import PlateBoxes
+
+            self._plate_boxes = PlateBoxes(self._plate_meshes_m)
+        return self._plate_boxes
 
     def _place(self, rg: _RobotGeoms, q: np.ndarray) -> None:
         rg.inst.update_collision_placements(q)
@@ -421,6 +440,16 @@ class CollisionWorld:
         name = self.plate_names[plate] if plate is not None else "?"
         return Clearance(max(d, 0.0) * 1000.0, rg.labels[i], f"plate {name}",
                          tuple(map(float, pts[0] * 1000.0)), tuple(map(float, pts[1] * 1000.0)))  # type: ignore[arg-type]
+
+    def geometry_clearances_m(self, robot: str) -> np.ndarray:
+        """The required clearance to the plates (m) of each geometry of ``robot``
+        (collision-model order), from ``options.clearance_mm``."""
+        rg = self._robots[robot]
+        if rg.clearances_m is None:
+            o = self.options
+            rg.clearances_m = geometry_clearances_m(rg.inst, rg.labels, rg.joints, o.clearance_mm,
+                                                    o.tip_length_mm + o.nozzle_length_mm + o.nozzle_radius_mm)
+        return rg.clearances_m
 
     def allowed_self_pairs(self, robot: str) -> list[tuple[str, str, str]]:
         """The self-collision pairs not checked for ``robot``: (a, b, why)."""

@@ -11,6 +11,7 @@ import pytest
 from olp_core.domain.cell import Gantry, RobotMount, Zone
 from olp_dsme_controller import protocol as P
 from olp_dsme_controller.client import ControllerReplyError, DsmeClient
+from olp_dsme_controller.controller import RobotController
 from olp_dsme_controller.server import BackgroundEmulator
 from olp_dsme_controller.touch import BlockWorld, Deviation
 
@@ -29,6 +30,11 @@ def program(name: str, lines: list[str], points: dict[str, tuple[str, str]]) -> 
 
 
 DOWN = "180 0 0"  # torch pointing straight down
+
+
+def controller_with(clearance_mm):
+    """A controller factory whose collision check holds ``clearance_mm``."""
+    return lambda mount, gantry: RobotController.for_mount(mount, gantry, clearance_mm=clearance_mm)
 
 
 def weld_program(name: str, x0: float) -> dict[str, bytes]:
@@ -189,13 +195,32 @@ def test_touch_sensing_finds_the_injected_block_offset(dev):
 
 def test_collision_with_the_block_stops_the_program_at_its_line():
     """An approach point too low makes the joint move swing the torch through the web."""
-    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world()) as emu:
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world(),
+                            controller_factory=controller_with(0)) as emu:  # contacts only
         with DsmeClient(emu.host, emu.port) as c:
             st, _ = run(c, "R1", "TCH", touch_program(approach_z=150.0))
             assert st["state"] == "error" and st["error"]["code"] == "collision"
             assert st["error"]["line"] == 4 and "touches plate web" in st["error"]["message"]
             st, _ = run(c, "R1", "TCH", touch_program())  # the server stays up; a sound program runs
             assert st["state"] == "done"
+
+
+def test_clearances_stop_the_program_where_a_body_comes_nearer():
+    """The touch program keeps the default clearances (it runs to END in the tests above);
+    asking the gas nozzle for 8 mm stops it where the nozzle passes the web nearer, with
+    the distance; the too-low approach is stopped at its line by the torch body's 10 mm."""
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world(),
+                            controller_factory=controller_with({"gas_nozzle": 8.0})) as emu:
+        with DsmeClient(emu.host, emu.port) as c:
+            st, _ = run(c, "R1", "TCH", touch_program())
+    assert st["state"] == "error" and st["error"]["code"] == "collision"
+    assert (st["error"]["line"], st["error"]["message"]) == \
+        (6, "collision: R1/torch is 5.5 mm from plate web (needs 8 mm)")
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world()) as emu:
+        with DsmeClient(emu.host, emu.port) as c:
+            st, _ = run(c, "R1", "TCH", touch_program(approach_z=150.0))
+    assert (st["error"]["line"], st["error"]["message"]) == \
+        (4, "collision: R1/torch is 3.3 mm from plate web (needs 10 mm)")
 
 
 def test_touch_without_a_plate_in_reach_stops_with_the_line():
