@@ -24,7 +24,7 @@ from olp_core.stages import CheckInputs, PlanInputs
 
 pytest.importorskip("fcl")
 
-FLOOR = (-2000.0, -2000.0, -20.0), (2000.0, 2000.0, 0.0)
+FLOOR = (450.0, -2000.0, -20.0), (2000.0, 2000.0, 0.0)  # beside the robot (its foot is the cell's layout)
 
 
 def _box(name: str, lo, hi) -> Mesh:

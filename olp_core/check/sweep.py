@@ -284,8 +284,11 @@ def _pair_bounds(a: _Robot, pa: np.ndarray, b: _Robot, pb: np.ndarray, pi: np.nd
 
 def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], contact_lines: set[int], *,
                  tcp_poses: np.ndarray | None = None, margin_mm: float = 1.0, contact_stride: int = 8,
-                 stats: dict | None = None, records: list | None = None) -> list[PointIssue]:
-    """Robot–block and self-collisions of one robot along every sample of ``traj``.
+                 stats: dict | None = None, records: list | None = None, stop_at_first: bool = False
+                 ) -> list[PointIssue]:
+    """Robot–block and self-collisions of one robot along every sample of ``traj``
+    (``stop_at_first``: stop at the first sample in violation and report only what it
+    found there, for a caller that only needs to know whether the path is free).
 
     Parameters
     ----------
@@ -378,6 +381,8 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
                 keys[(c.kind, c.a, c.b, line)] = (f"{c.a} touches {c.b}", seam, point) if near is None else \
                     (f"{c.a} touches {c.b}", seam, point, near)
         runs.step(k, keys)
+        if keys and stop_at_first:
+            break
         if touching or self_touching:
             in_contact += 1
             # inside a contact run: every contact_stride-th sample, never past the line's end

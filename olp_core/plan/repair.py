@@ -65,51 +65,26 @@ class RobotRepair:
 
 
 class VisitSweeper:
-    """Collisions of one robot's newest samples with the block and itself.
+    """Collisions and clearance violations of one robot's newest samples with the block and
+    itself: the check stage's sweep (:func:`olp_core.check.sweep.sweep_issues`, every sample
+    tested or proven free, the world's clearances per body)."""
 
-    A variant that collides usually does so on many samples, so every ``stride``-th
-    sample is first tested for contact (python-fcl collide, the torch tip left out on
-    the lines where it may touch): the first contact rejects the variant at once. Only a
-    variant that passes is swept on every sample (:func:`olp_core.check.sweep.sweep_issues`,
-    the check stage's sweep)."""
-
-    def __init__(self, world: Any, robot: str, kin: Any, model: str, margin_mm: float, stride: int = 8) -> None:
+    def __init__(self, world: Any, robot: str, kin: Any, model: str, margin_mm: float) -> None:
         self.world, self.robot, self.kin, self.model, self.margin_mm = world, robot, kin, model, margin_mm
-        self.stride = stride
-        self.tip = f"{robot}/torch_tip"
-
-    def _first_contact(self, part: Any, out: dict) -> str | None:
-        names = list(part.joint_names)
-        contact = out["contact_lines"]
-        for k in range(0, len(part.positions), self.stride):
-            line = int(part.line[k])
-            tip_free = line in contact
-            for c in self.world.contacts_at(self.robot, part.positions[k], names, at_seam=tip_free):
-                if c.accepted or (tip_free and self.tip in (c.a, c.b)):
-                    continue
-                seam, label = out["labels"].get(line, (None, "?"))
-                return f"{c.a} touches {c.b} ({label}{'' if seam is None else ' of ' + seam}, line {line})"
-        return None
 
     def problems(self, rec: Any, mark: tuple, out: dict) -> list[str]:
-        """The collisions (one line each) on the samples ``rec`` recorded since ``mark``."""
+        """The violations (one line each) on the samples ``rec`` recorded since ``mark``."""
         from olp_core.check.program_motion import tcp_poses_of_samples
         from olp_core.check.sweep import sweep_issues
 
         part = rec.sampled_since(mark, self.robot, self.model, self.kin)
         if len(part.positions) == 0:
             return []
-        first = self._first_contact(part, out)
-        if first is not None:
-            return [first]
         tcp = tcp_poses_of_samples(part, out["moves"], first_sample=rec.samples_before(mark))
         issues = sweep_issues(self.world, part, out["labels"], out["contact_lines"], tcp_poses=tcp,
-                              margin_mm=self.margin_mm)
-        return [i.detail or i.reason for i in issues]
-
-
-def _fragment(name: str, robot: str, block: str, pts: "ProgramPoints", steps: list[Step]) -> NeutralProgram:
-    return NeutralProgram.model_construct(name=name, robot=robot, block=block, points=list(pts.points), steps=steps)
+                              margin_mm=self.margin_mm, stop_at_first=True)
+        return [f"{i.detail or i.reason} ({i.point or '?'}{'' if i.seam is None else ' of ' + i.seam})"
+                for i in issues]
 
 
 def _snapshot(pts: "ProgramPoints") -> tuple[int, dict]:
@@ -132,6 +107,94 @@ def _unweldable(state: dict) -> str:
     return f"{'not every point is reachable' if done < 0 else 'the path breaks off'} ({mode}): path:{a}-{b}: {err}"
 
 
+class _Builder:
+    """One robot's program as it is built: points, steps, recording and where it stands."""
+
+    def __init__(self, robot: str, block_name: str, o: "PlanOptions", sim: "ProgramSimulator",
+                 sweeper: VisitSweeper | None, boxes, rays) -> None:
+        from olp_core.motion.planner import TrajectoryRecorder
+        from olp_core.plan.steps import ProgramPoints
+        from olp_core.simulate import record_program
+
+        self.robot, self.block_name, self.o, self.sim, self.sweeper = robot, block_name, o, sim, sweeper
+        self.boxes, self.rays = boxes, rays
+        self.name = f"{block_name}_{robot}"
+        self.pts, self.steps = ProgramPoints(), [Step(kind="home", speed_pct=o.travel_speed_pct)]
+        self.home = np.asarray(sim.solver.home(), float)
+        self.rec = TrajectoryRecorder(self.home)
+        first = record_program(sim, self.fragment(list(self.steps)), self.home, self.rec)
+        self.line = max(first["labels"], default=0)
+        self.q = first["q"]
+        self.prev: tuple["Seam", "TeachingPoint"] | None = None
+
+    def fragment(self, steps: list[Step]) -> NeutralProgram:
+        return NeutralProgram.model_construct(name=self.name, robot=self.robot, block=self.block_name,
+                                              points=list(self.pts.points), steps=steps)
+
+    def visit_steps(self, seam: "Seam", v: TorchVariant, reversed_: bool):
+        """The visit's steps with attitude ``v``, its points named in ``pts``."""
+        from olp_core.plan.steps import plan_visit
+
+        sv = seam_with_variant(seam, v, reversed_)
+        o = self.o if not v.lift_mm else self.o.model_copy(update={"clearance_mm": self.o.clearance_mm + v.lift_mm})
+        frag: list[Step] = []
+        retreat, touch_problem = plan_visit(sv, reversed_, self.prev, self.pts, frag, o, self.boxes, self.rays)
+        return sv, frag, retreat, touch_problem
+
+    def attempt(self, seam: "Seam", v: TorchVariant, reversed_: bool, alt: Any, tries: list[VisitAttempt]):
+        """Record way ``alt`` of attitude ``v`` and sweep it: what to keep when free, else None."""
+        from olp_core.simulate import record_program
+
+        snap = _snapshot(self.pts)
+        sv, frag, retreat, touch_problem = self.visit_steps(seam, v, reversed_)
+        mark = self.rec.mark()
+        out = record_program(self.sim, self.fragment(frag), self.home, self.rec, choices={seam.id: alt}, q0=self.q,
+                             after_seam=self.prev is not None, first_line=self.line)
+        hits = self.sweeper.problems(self.rec, mark, out) if self.sweeper is not None else []
+        problem = f"{len(hits)} collision(s), first: {hits[0]}" if hits else None
+        tries.append(VisitAttempt(v, alt.alternative, problem))
+        if problem is None:
+            return v, sv, frag, retreat, touch_problem, alt, out
+        self.rec.rollback(mark)
+        _restore(self.pts, snap)
+        return None
+
+    def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_alternatives: int,
+               max_attempts: int) -> tuple[Any, list[VisitAttempt]]:
+        """First every attitude with the simulator's first way to weld it (what a controller
+        choosing by the same rule does), then the attitudes again with their next ways."""
+        from olp_core.simulate import blocks_of_program
+
+        tries: list[VisitAttempt] = []
+        later: list[tuple[TorchVariant, Any]] = []
+        for v in variants:
+            if len(tries) >= max_attempts:
+                return None, tries
+            snap = _snapshot(self.pts)
+            _, frag, _, _ = self.visit_steps(seam, v, reversed_)
+            fprog = self.fragment(frag)
+            _restore(self.pts, snap)
+            seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
+            state: dict = {}
+            ways = self.sim.seam_alternatives(seam.id, seam_steps, fprog, self.q, state=state)
+            first = next(ways, None)
+            if first is None:
+                tries.append(VisitAttempt(v, 0, _unweldable(state)))
+                continue
+            kept = self.attempt(seam, v, reversed_, first, tries)
+            if kept is not None:
+                return kept, tries
+            later.append((v, ways))
+        for v, ways in later:
+            for alt in ways:
+                if alt.alternative > max_alternatives or len(tries) >= max_attempts:
+                    break
+                kept = self.attempt(seam, v, reversed_, alt, tries)
+                if kept is not None:
+                    return kept, tries
+        return None, tries
+
+
 def collision_free_program(
     robot: str, visits: list[tuple["Seam", bool]], o: "PlanOptions", sim: "ProgramSimulator",
     sweeper: VisitSweeper | None, variants: list[TorchVariant], block_name: str, *, boxes=(), rays=None,
@@ -146,21 +209,12 @@ def collision_free_program(
 
     ``boxes``/``rays``: the plates for the via heights and touch pairs
     (:func:`olp_core.plan.steps.plan_visit`). Case-3 seams (seed 1) are skipped untried."""
-    from olp_core.motion.planner import TrajectoryRecorder
     from olp_core.plan.seam_choice import seam_plan_of_result
-    from olp_core.plan.steps import ProgramPoints, plan_visit
     from olp_core.plan.vias import seam_top_mm
-    from olp_core.simulate import blocks_of_program, record_program
+    from olp_core.simulate import record_program
 
-    name = f"{block_name}_{robot}"
+    b = _Builder(robot, block_name, o, sim, sweeper, boxes, rays)
     out = RobotRepair(program=None)
-    pts, steps = ProgramPoints(), [Step(kind="home", speed_pct=o.travel_speed_pct)]
-    home = np.asarray(sim.solver.home(), float)
-    rec = TrajectoryRecorder(home)
-    first = record_program(sim, _fragment(name, robot, block_name, pts, list(steps)), home, rec)
-    line = max(first["labels"], default=0)
-    q = first["q"]
-    prev: tuple["Seam", "TeachingPoint"] | None = None
     report = on_seam or (lambda done, total: None)
     report(0, len(visits))
     for done, (seam, reversed_) in enumerate(visits, start=1):
@@ -169,47 +223,7 @@ def collision_free_program(
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
             report(done, len(visits))
             continue
-        tries: list[VisitAttempt] = []
-        kept = None
-        # first every attitude with the simulator's first way to weld it (what a controller
-        # choosing by the same rule would do), then the attitudes again with its next ways
-        for ways in (range(1, 2), range(2, max_alternatives + 1)):
-            for v in variants:
-                if kept is not None or len(tries) >= max_attempts or not ways:
-                    break
-                sv = seam_with_variant(seam, v, reversed_)
-                ov = o if not v.lift_mm else o.model_copy(update={"clearance_mm": o.clearance_mm + v.lift_mm})
-                snap = _snapshot(pts)
-                frag: list[Step] = []
-                retreat, touch_problem = plan_visit(sv, reversed_, prev, pts, frag, ov, boxes, rays)
-                fprog = _fragment(name, robot, block_name, pts, frag)
-                seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
-                state: dict = {}
-                n_alt = 0
-                for alt in sim.seam_alternatives(seam.id, seam_steps, fprog, q, state=state):
-                    n_alt += 1
-                    if alt.alternative < ways.start:
-                        continue
-                    if alt.alternative >= ways.stop or len(tries) >= max_attempts:
-                        break
-                    mark = rec.mark()
-                    res_out = record_program(sim, fprog, home, rec, choices={seam.id: alt}, q0=q,
-                                             after_seam=prev is not None, first_line=line)
-                    problem = None
-                    if sweeper is not None:
-                        hits = sweeper.problems(rec, mark, res_out)
-                        if hits:
-                            problem = f"{len(hits)} collision(s), first: {hits[0]}"
-                    tries.append(VisitAttempt(v, alt.alternative, problem))
-                    if problem is None:
-                        kept = (v, sv, frag, retreat, touch_problem, alt, res_out)
-                        break
-                    rec.rollback(mark)
-                if kept is not None:
-                    break
-                if n_alt == 0 and ways.start == 1:
-                    tries.append(VisitAttempt(v, 0, _unweldable(state)))
-                _restore(pts, snap)
+        kept, tries = b.search(seam, reversed_, variants, max_alternatives, max_attempts)
         out.attempts[seam.id] = tries
         if kept is None:
             nominal = tries[0].problem if tries else "no variant tried"
@@ -219,36 +233,36 @@ def collision_free_program(
             report(done, len(visits))
             continue
         v, sv, frag, retreat, touch_problem, res, res_out = kept
-        steps.extend(frag)
+        b.steps.extend(frag)
         if touch_problem is not None:
             out.untouched.append(SkippedSeam(seam=seam.id, robot=robot, reason=touch_problem))
         touched = any(st.kind == "touch" for st in frag)
         sp = seam_plan_of_result(res, reversed_, touched)
         out.seams.append(sp.model_copy(update={"attitude": v.describe(), "attempts": len(tries),
                                                "alternative": res.alternative}))
-        line = max(res_out["labels"], default=line)
-        q = res_out["q"]
-        prev = (sv, retreat)
+        b.line = max(res_out["labels"], default=b.line)
+        b.q = res_out["q"]
+        b.prev = (sv, retreat)
         report(done, len(visits))
-    if prev is None:
+    if b.prev is None:
         return out
     if o.motion.home_at_end:
-        r = prev[1]
+        r = b.prev[1]
         lifts = [0.0, *sorted({float(x) for x in o.via_lifts_mm if x > 0})]
         for lift in lifts:
-            snap, mark = _snapshot(pts), rec.mark()
-            top = (r.position[0], r.position[1], seam_top_mm(prev[0]) + o.clearance_mm + lift)
-            via = pts.name(top, r.rpy_deg, "via", None)
+            snap, mark = _snapshot(b.pts), b.rec.mark()
+            top = (r.position[0], r.position[1], seam_top_mm(b.prev[0]) + o.clearance_mm + lift)
+            via = b.pts.name(top, r.rpy_deg, "via", None)
             closing = [Step(kind="move_joint", point=via, speed_pct=o.travel_speed_pct),
                        Step(kind="home", speed_pct=o.travel_speed_pct)]
-            res_out = record_program(sim, _fragment(name, robot, block_name, pts, closing), home, rec, q0=q,
-                                     after_seam=True, first_line=line)
-            hits = sweeper.problems(rec, mark, res_out) if sweeper is not None else []
+            res_out = record_program(sim, b.fragment(closing), b.home, b.rec, q0=b.q, after_seam=True,
+                                     first_line=b.line)
+            hits = sweeper.problems(b.rec, mark, res_out) if sweeper is not None else []
             if not hits or lift == lifts[-1]:
-                steps.extend(closing)
+                b.steps.extend(closing)
                 out.closing_problem = f"{len(hits)} collision(s) on the way home, first: {hits[0]}" if hits else None
                 break
-            rec.rollback(mark)
-            _restore(pts, snap)
-    out.program = NeutralProgram(name=name, robot=robot, block=block_name, points=pts.points, steps=steps)
+            b.rec.rollback(mark)
+            _restore(b.pts, snap)
+    out.program = NeutralProgram(name=b.name, robot=robot, block=block_name, points=b.pts.points, steps=b.steps)
     return out
