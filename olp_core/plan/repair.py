@@ -97,6 +97,14 @@ def _restore(pts: "ProgramPoints", snap: tuple[int, dict]) -> None:
     pts._index = index
 
 
+def _torch_problem(problem: str | None, robot: str) -> bool:
+    """Whether an attempt's first problem is the torch's own (body, neck, nozzle) near a plate."""
+    if not problem or "first: " not in problem:
+        return False
+    first = problem.split("first: ", 1)[1]
+    return first.startswith(f"{robot}/torch") and "plate" in first.split(" (")[0]
+
+
 def _unweldable(state: dict) -> str:
     """Why no configuration welds the whole seam, from the attempt that got farthest."""
     best = state.get("best")
@@ -159,17 +167,26 @@ class _Builder:
         _restore(self.pts, snap)
         return None
 
-    def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_alternatives: int,
-               max_attempts: int) -> tuple[Any, list[VisitAttempt]]:
-        """First every attitude with the simulator's first way to weld it (what a controller
-        choosing by the same rule does), then the attitudes again with their next ways."""
+    def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_variants: int,
+               max_alternatives: int, max_attempts: int) -> tuple[Any, list[VisitAttempt]]:
+        """First at most ``max_variants`` attitudes with the simulator's first way to weld
+        them (what a controller choosing by the same rule does), then the attitudes again
+        with their next ways. When the nominal attempt fails on the torch itself (its
+        nozzle or body near a plate: a roll about the wire axis cannot help) the attitudes
+        that tilt the torch go first."""
         from olp_core.simulate import blocks_of_program
 
         tries: list[VisitAttempt] = []
         later: list[tuple[TorchVariant, Any]] = []
-        for v in variants:
+        queue = list(variants)
+        n_var = 0
+        while queue and n_var < max_variants:
+            v = queue.pop(0)
+            n_var += 1
             if len(tries) >= max_attempts:
                 return None, tries
+            if n_var == 2 and tries and _torch_problem(tries[0].problem, self.robot):
+                queue.sort(key=lambda x: not (x.work_deg or x.travel_deg))  # stable: each group by cost
             snap = _snapshot(self.pts)
             _, frag, _, _ = self.visit_steps(seam, v, reversed_)
             fprog = self.fragment(frag)
@@ -198,10 +215,11 @@ class _Builder:
 def collision_free_program(
     robot: str, visits: list[tuple["Seam", bool]], o: "PlanOptions", sim: "ProgramSimulator",
     sweeper: VisitSweeper | None, variants: list[TorchVariant], block_name: str, *, boxes=(), rays=None,
-    max_alternatives: int = 4, max_attempts: int = 48, on_seam: Callable[[int, int], None] | None = None,
+    max_variants: int = 24, max_alternatives: int = 4, max_attempts: int = 48,
+    on_seam: Callable[[int, int], None] | None = None,
 ) -> RobotRepair:
     """The program of ``robot`` for ``visits`` (seam, reversed) in order, each visit with
-    the first of ``variants`` and of the simulator's ways to weld it from one
+    the first of ``variants`` (at most ``max_variants`` of them) and of the simulator's ways to weld it from one
     configuration (:meth:`~olp_core.simulate.ProgramSimulator.seam_alternatives`: station
     rule, gantry mode, IK branch; at most ``max_alternatives`` per variant) that
     ``sweeper`` finds free of collisions (``sweeper`` None: reachability only); at most
@@ -223,7 +241,7 @@ def collision_free_program(
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
             report(done, len(visits))
             continue
-        kept, tries = b.search(seam, reversed_, variants, max_alternatives, max_attempts)
+        kept, tries = b.search(seam, reversed_, variants, max_variants, max_alternatives, max_attempts)
         out.attempts[seam.id] = tries
         if kept is None:
             nominal = tries[0].problem if tries else "no variant tried"

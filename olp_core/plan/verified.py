@@ -53,7 +53,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
     variants = torch_variants(roll_step_deg=w.roll_step_deg, roll_limit_deg=w.roll_limit_deg,
                               work_window_deg=w.work_window_deg, work_step_deg=w.work_step_deg,
                               travel_window_deg=w.travel_window_deg, travel_step_deg=w.travel_step_deg,
-                              lifts_mm=o.via_lifts_mm, max_variants=w.max_variants)
+                              lifts_mm=o.via_lifts_mm, max_variants=100_000)  # each visit takes its share
     work = []
     for rs in sequence.robots:
         if rs.robot not in names:
@@ -73,7 +73,8 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
         sweeper = None if world is None else VisitSweeper(world, robot, sim.solver.kin, mount.model,
                                                           o.collision_margin_mm)
         return collision_free_program(robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
-                                      max_alternatives=w.alternatives, max_attempts=w.max_attempts, on_seam=on_seam)
+                                      max_variants=w.max_variants, max_alternatives=w.alternatives,
+                                      max_attempts=w.max_attempts, on_seam=on_seam)
 
     reps = run_per_robot(plan_one, [r for r, *_ in work], o.workers, ctx)
     robots, skipped, untouched = [], [], []
