@@ -175,8 +175,11 @@ def _expected_world(mount_base, m: RobotModel, names, row):
     return {f.name: base @ data.oMf[i].homogeneous for i, f in enumerate(pm.frames) if f.type == pin.FrameType.BODY}
 
 
+ALL = 10 * N  # max_samples that keeps every sample
+
+
 def test_link_world_poses_equal_pinocchio_fk_at_every_time_code(ctx):
-    report, stage = _export(ctx)
+    report, stage = _export(ctx, max_samples=ALL)
     assert report.extra["robots"] == {"R1": {"samples": N, "source": "check"},
                                       "R-2": {"samples": N // 2, "source": "link"}}
     cases = [("R1", (500.0, -2000.0, 0.0, 90.0), model(False), [f"j{i}" for i in range(1, 7)], rows_r1()),
@@ -201,28 +204,33 @@ def test_link_world_poses_equal_pinocchio_fk_at_every_time_code(ctx):
     assert np.abs(got[:3, 3] - expected["link3"][:3, 3]).max() < 1e-6
 
 
-def test_revolute_links_have_static_translate_and_sampled_orient_prismatic_the_reverse(ctx):
-    _, stage = _export(ctx)
+def test_each_joint_is_one_time_sampled_op_after_a_static_translate_and_orient(ctx):
+    _, stage = _export(ctx, max_samples=ALL)
     link2 = stage.GetPrimAtPath("/World/Cell/R1/R1_base_link/R1_link1/R1_link2")
     ops = {op.GetOpName(): op for op in UsdGeom.Xformable(link2).GetOrderedXformOps()}
-    assert list(ops) == ["xformOp:translate", "xformOp:orient"]
-    assert ops["xformOp:translate"].GetNumTimeSamples() == 0
-    assert ops["xformOp:orient"].GetNumTimeSamples() == N
-    assert ops["xformOp:orient"].GetPrecision() == UsdGeom.XformOp.PrecisionDouble
+    assert list(ops) == ["xformOp:translate", "xformOp:orient", "xformOp:rotateY:joint"]  # j2 turns about +Y
+    assert [op.GetNumTimeSamples() for op in ops.values()] == [0, 0, N]
+    assert ops["xformOp:rotateY:joint"].GetPrecision() == UsdGeom.XformOp.PrecisionDouble
+    assert ops["xformOp:rotateY:joint"].Get(Usd.TimeCode(5)) == pytest.approx(rows_r1()[5][1], abs=1e-12)
+    assert ops["xformOp:rotateY:joint"].Get(Usd.TimeCode(5.5)) == pytest.approx(
+        (rows_r1()[5][1] + rows_r1()[6][1]) / 2, abs=1e-12)  # linear in the joint between samples
     jp = link2.GetAttribute("olp:jointPosition")
     assert link2.GetAttribute("olp:jointName").Get() == "j2"
     assert jp.GetTimeSamples() == [float(k) for k in range(N)]
     assert jp.Get(Usd.TimeCode(5)) == pytest.approx(rows_r1()[5][1])
     base = stage.GetPrimAtPath("/World/Cell/R_2/R_2_rail/R_2_base_link")
     ops = {op.GetOpName(): op for op in UsdGeom.Xformable(base).GetOrderedXformOps()}
-    assert ops["xformOp:translate"].GetNumTimeSamples() == N // 2
-    assert ops["xformOp:orient"].GetNumTimeSamples() == 0
+    assert list(ops) == ["xformOp:translate", "xformOp:orient", "xformOp:translate:joint"]
+    assert [op.GetNumTimeSamples() for op in ops.values()] == [0, 0, N // 2]
     assert base.GetAttribute("olp:jointUnit").Get() == "mm"
-    assert ops["xformOp:translate"].Get(Usd.TimeCode(3))[0] == pytest.approx(rows_r2()[3][0] / 1000.0)
+    assert ops["xformOp:translate:joint"].Get(Usd.TimeCode(3))[0] == pytest.approx(rows_r2()[3][0] / 1000.0)
     r1 = stage.GetPrimAtPath("/World/Cell/R1")
     assert r1.GetAttribute("olp:arcOn").Get(Usd.TimeCode(10)) is False
     assert r1.GetAttribute("olp:arcOn").Get(Usd.TimeCode(11)) is True
     assert r1.GetAttribute("olp:line").Get(Usd.TimeCode(25)) == 3
+    # step signals are written where they change (USD holds them in between)
+    assert r1.GetAttribute("olp:arcOn").GetTimeSamples() == [0.0, 11.0]
+    assert r1.GetAttribute("olp:line").GetTimeSamples() == [0.0, 10.0, 20.0, 30.0]
     assert r1.GetAttribute("olp:trajectorySource").Get() == "check"
     # names are unique across robots (three.js binds animation by prim name)
     names = [p.GetName() for p in stage.Traverse() if p.GetPath().pathString.startswith("/World/Cell/")]
@@ -314,7 +322,7 @@ def test_max_samples_decimates_and_keeps_true_time_codes(ctx):
     assert sample_indices(11, 4) == [0, 3, 6, 9, 10]
     _, stage = _export(ctx, max_samples=8, glb=False, png=False)
     link2 = stage.GetPrimAtPath("/World/Cell/R1/R1_base_link/R1_link1/R1_link2")
-    op = UsdGeom.Xformable(link2).GetOrderedXformOps()[1]
+    op = UsdGeom.Xformable(link2).GetOrderedXformOps()[2]
     assert op.GetTimeSamples() == [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 39.0]
     assert stage.GetEndTimeCode() == N - 1
 
@@ -351,7 +359,7 @@ def test_reads_the_checker_npz_trajectory(ctx):
     (ctx.out_dir / "check" / "R1.trajectory.json").unlink()
     path = write_trajectory(SampledTrajectory.from_model(traj), ctx.out_dir / "check" / "R1", fmt="npz")
     ctx.state.check = CheckReport(checker="t", robots=[], files=[ctx.relative(path)])
-    report, stage = _export(ctx, glb=False, png=False)
+    report, stage = _export(ctx, glb=False, png=False, max_samples=ALL)
     assert report.extra["robots"]["R1"] == {"samples": N, "source": "check"}
     prim = stage.GetPrimAtPath("/World/Cell/R1/R1_base_link/R1_link1/R1_link2/R1_link3")
     expected = _expected_world((500.0, -2000.0, 0.0, 90.0), model(False), [f"j{i}" for i in range(1, 7)],
@@ -362,6 +370,81 @@ def test_reads_the_checker_npz_trajectory(ctx):
 
 def test_static_pose_is_the_first_weld_then_the_first_sample():
     qs = np.arange(12.0).reshape(4, 3)
-    assert static_pose((qs, [0, 1, 2, 3], None, [], {"arcOn": [False, False, True, True]}, 4)).tolist() == [6, 7, 8]
-    assert static_pose((qs, [0, 1, 2, 3], None, [], {"arcOn": [False] * 4}, 4)).tolist() == [0, 1, 2]
-    assert static_pose((qs[:1], [0.0], None, [], {"trajectorySource": "home"}, 0)).tolist() == [0, 1, 2]
+    assert static_pose(qs, [False, False, True, True]) == 2
+    assert static_pose(qs, [False] * 4) == 0
+    assert static_pose(qs, None) == 0
+    assert static_pose(qs[:1], [True, False]) == 0  # arc_on of another length: ignored
+
+
+def dense_rows(n_slow=1500, n_fast=1000, n_dwell=500) -> np.ndarray:
+    """16 ms samples of R1: a slow weld (the wrist weaving slowly), a fast joint move (a
+    smooth-step of 120° on J1 in 16 s, the other joints along), then standing still."""
+    t = np.arange(n_slow) * 0.016
+    slow = np.stack([10 + 0.5 * t, 20 + 2 * np.sin(0.3 * t), 30 - 0.2 * t, 5 * np.sin(0.5 * t),
+                     40 + 3 * np.cos(0.4 * t), 0.3 * t], axis=1)
+    s = np.linspace(0.0, 1.0, n_fast + 1)[1:]
+    ease = (3 * s ** 2 - 2 * s ** 3)[:, None]
+    fast = slow[-1] + ease * np.array([120.0, -25.0, 40.0, 60.0, -30.0, 90.0])
+    return np.vstack([slow, fast, np.repeat(fast[-1:], n_dwell, axis=0)])
+
+
+def _tcp_world(stage, robot: str, k: int) -> np.ndarray:
+    prim = next(p for p in stage.Traverse() if p.GetName() == f"{robot}_tcp")
+    return np.array(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode(k))).T
+
+
+def test_decimated_animation_keeps_the_tcp_within_the_bound_at_every_sample(ctx):
+    rows = dense_rows()
+    n = len(rows)
+    names = [f"j{i}" for i in range(1, 7)]
+    (ctx.out_dir / "check" / "R1.trajectory.json").write_text(
+        traj_json("R1", "arm6", names, rows.tolist(), arc_on=[k < 1500 for k in range(n)],
+                  line=[1 if k < 1500 else 2 for k in range(n)]))
+    report, stage = _export(ctx, glb=False, png=False)  # defaults: 0.5 mm, 0.1 deg
+    r1 = report.extra["robots"]["R1"]
+    link1 = stage.GetPrimAtPath("/World/Cell/R1/R1_base_link/R1_link1")
+    codes = UsdGeom.Xformable(link1).GetOrderedXformOps()[2].GetTimeSamples()
+    # true time codes (sample indices), the ends and the arc's end kept, far fewer than 3000
+    assert codes[0] == 0.0 and codes[-1] == n - 1 and 1500.0 in codes and all(c == int(c) for c in codes)
+    assert len(codes) == r1["samples"] and 20 < len(codes) < n // 10
+    slow = sum(c < 1500 for c in codes) / 1500
+    fast = sum(1500 <= c < 2500 for c in codes) / 1000
+    dwell = sum(c > 2500 for c in codes)
+    assert fast > 2 * slow and dwell <= 1  # denser where the motion is fast; nothing while standing
+    m = model(False)
+    tcp = np.eye(4)
+    tcp[2, 3] = 0.150
+    pos_err, ang_err = [], []
+    for k in range(n):
+        expected = _expected_world((500.0, -2000.0, 0.0, 90.0), m, names, rows[k])["flange"] @ tcp
+        got = _tcp_world(stage, "R1", k)
+        pos_err.append(np.linalg.norm(got[:3, 3] - expected[:3, 3]) * 1000.0)
+        rel = got[:3, :3].T @ expected[:3, :3]
+        ang_err.append(np.degrees(np.arccos(np.clip((np.trace(rel) - 1) / 2, -1, 1))))
+    assert max(pos_err) <= 0.5 and max(ang_err) <= 0.1
+    assert max(pos_err) > 0.05  # the thinning used its allowance: not every sample kept
+    # the reported bound is an upper bound of what the animation shows, and within the tolerance
+    assert max(pos_err) <= r1["tcp_error_bound_mm"] + 1e-6 <= 0.5 + 1e-6
+    assert max(ang_err) <= r1["tcp_error_bound_deg"] + 1e-6 <= 0.1 + 1e-6
+    # a tighter tolerance keeps more samples
+    report2, _ = _export(ctx, glb=False, png=False, tcp_tolerance_mm=0.05)
+    assert report2.extra["robots"]["R1"]["samples"] > 2 * len(codes)
+    assert report2.extra["robots"]["R1"]["tcp_error_bound_mm"] <= 0.05
+
+
+def test_kept_samples_bound_holds_and_zero_tolerance_drops_only_exact_samples():
+    from olp_core.scene.decimate import interpolation_error, kept_samples
+
+    rows = dense_rows()
+    w_pos, w_rot = np.full(6, np.radians(800.0)), np.ones(6)  # 800 mm levers
+    kept = kept_samples(rows, w_pos, w_rot, 0.5, 0.1, must_keep=[700])
+    e_mm, e_deg = interpolation_error(rows, kept, w_pos, w_rot)
+    assert 700 in kept and e_mm.max() <= 0.5 and e_deg.max() <= 0.1 and e_mm.max() > 0.25
+    assert np.all(e_mm[kept] == 0)
+    # a linear ramp and a constant need only their ends, even at tolerance 0
+    ramp = np.linspace(0, 80, 500)[:, None] * np.ones((1, 6))
+    assert kept_samples(np.vstack([ramp, np.repeat(ramp[-1:], 300, axis=0)]), w_pos, w_rot, 0.0, 0.0).tolist() \
+        == [0, 499, 799]
+    # no kept interval turns a joint by more than 90 deg, whatever the tolerance
+    wide = kept_samples(ramp * 4, w_pos, w_rot, 1e9, 1e9)  # 320 deg: split in halves down to 80 deg
+    assert wide.tolist() == [0, 124, 249, 374, 499]

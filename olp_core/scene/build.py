@@ -15,6 +15,7 @@ link's trace, else the checker's trajectory, else standing at home).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -41,20 +42,78 @@ def sample_indices(n: int, max_samples: int | None) -> list[int]:
     return ks
 
 
-def static_pose(motion) -> np.ndarray:
-    """The robot's configuration for the static GLB/PNG: the first kept sample with the arc
-    on, else the first sample (home when the robot has no motion). On a shared gantry every
-    robot's home is the same, so drawing them at home would stack them on top of one another.
+def change_points(values) -> np.ndarray:
+    """Indices where a step signal (``arc_on``, ``line``) takes a new value: 0 and every k
+    with ``values[k] != values[k - 1]``."""
+    v = np.asarray(values)
+    if not len(v):
+        return np.zeros(0, np.int64)
+    return np.concatenate([[0], np.flatnonzero(v[1:] != v[:-1]) + 1]).astype(np.int64)
 
-    ``motion`` is ``(qs, codes, values, names, extra, n)`` as built by :func:`export_scene`.
-    """
-    qs, extra = motion[0], motion[4]
-    arc = extra.get("arcOn")
-    if arc:
-        on = [i for i, a in enumerate(arc) if a]
-        if on:
-            return qs[on[0]]
-    return qs[0]
+
+@dataclass
+class RobotMotion:
+    """What the scene shows of one robot: the kept samples (indices into the trajectory,
+    their time codes, Pinocchio configurations and joint values, deg/mm), the step signals
+    at their change points, and the static pose of the GLB/PNG."""
+
+    qs: np.ndarray
+    codes: list[float]
+    values: np.ndarray | None
+    names: list[str]
+    source: str
+    held: dict[str, tuple[list[float], list]] = field(default_factory=dict)
+    samples: int = 0
+    static_q: np.ndarray | None = None
+    """The configuration drawn in the GLB/PNG (:func:`static_pose`)."""
+    tcp_error_bound: tuple[float, float] | None = None
+    """The largest TCP error bound met at a dropped sample (mm, deg); None when thinned uniformly."""
+
+
+def static_pose(qs: np.ndarray, arc_on) -> int:
+    """Index of the robot's configuration for the static GLB/PNG: the first sample with the
+    arc on, else the first sample (home when the robot has no motion). On a shared gantry
+    every robot's home is the same, so drawing them at home would stack them on top of one
+    another."""
+    on = np.flatnonzero(np.asarray(arc_on, bool)) if arc_on is not None and len(arc_on) == len(qs) else []
+    return int(on[0]) if len(on) else 0
+
+
+def robot_motion(inst, traj, source: str, options) -> RobotMotion:
+    """The :class:`RobotMotion` of ``inst`` along ``traj`` (a trajectory of
+    :mod:`olp_core.scene.inputs`; ``None`` or empty: standing at home): with
+    ``options.max_samples`` None (error-bounded thinning, :mod:`olp_core.scene.decimate`,
+    within ``tcp_tolerance_mm``/``tcp_tolerance_deg``; the samples where the arc or the line
+    changes are kept), else every k-th sample."""
+    from olp_core.scene.decimate import interpolation_error, kept_samples, tcp_error_weights
+
+    if traj is None or not len(traj.positions):
+        return RobotMotion(inst.home_q[None, :], [0.0], None, inst.joint_names, "home", static_q=inst.home_q)
+    values = np.asarray(traj.positions, float).reshape(len(traj.positions), len(traj.joint_names))
+    n = len(values)
+    arc = np.asarray(traj.arc_on, bool) if len(traj.arc_on) == n else None
+    line = np.asarray(traj.line, np.int64) if len(traj.line) == n else None
+    bound = None
+    if options.max_samples is not None:
+        ks = np.asarray(sample_indices(n, options.max_samples), np.int64)
+    else:
+        must = [change_points(x) for x in (arc, line) if x is not None]
+        pos_w, rot_w = tcp_error_weights(inst, traj.joint_names)
+        ks = kept_samples(values, pos_w, rot_w, options.tcp_tolerance_mm, options.tcp_tolerance_deg,
+                          np.concatenate(must) if must else ())
+        e_mm, e_deg = interpolation_error(values, ks, pos_w, rot_w)
+        bound = (float(e_mm.max()), float(e_deg.max()))
+    qs = np.array([inst.q_from_values(values[k], traj.joint_names) for k in ks])
+    scale = traj.dt_s / SAMPLE_S
+    codes = [round(float(k) * scale, 9) for k in ks]
+    held = {}
+    for key, sig in (("arcOn", arc), ("line", line)):
+        if sig is not None:
+            at = change_points(sig)
+            held[key] = ([round(float(k) * scale, 9) for k in at], sig[at].tolist())
+    first = static_pose(values, arc)
+    static_q = inst.q_from_values(values[first], traj.joint_names)
+    return RobotMotion(qs, codes, values[ks], list(traj.joint_names), source, held, len(ks), static_q, bound)
 
 
 def _visits(sequence) -> dict[str, tuple[str, int, bool]]:
@@ -91,32 +150,13 @@ def export_scene(inputs, ctx, options) -> SceneReport:
                                            tip_radius_mm=options.tip_radius_mm,
                                            tip_length_mm=options.tip_length_mm) for m in ctx.cell.robots]
     trajs = trajectories_for_scene(ctx, inputs.link, inputs.check)
-    motion = {}
-    end_code = 0.0
+    motion: dict[str, RobotMotion] = {}
     for inst in instances:
-        if inst.name in trajs:
-            traj, source = trajs[inst.name]
-            if traj.model != inst.model.name:
-                ctx.warn(f"scene: trajectory of {inst.name} is for model {traj.model}, the cell has {inst.model.name}")
-            ks = sample_indices(len(traj.positions), options.max_samples)
-            if not ks:
-                ks, source = [], "home"
-        else:
-            traj, source, ks = None, "home", []
-        if ks:
-            qs = np.array([inst.q_from_values(traj.positions[k], traj.joint_names) for k in ks])
-            codes = [round(k * traj.dt_s / SAMPLE_S, 9) for k in ks]
-            values = np.array([traj.positions[k] for k in ks], float)
-            extra = {"trajectorySource": source,
-                     "arcOn": [traj.arc_on[k] for k in ks] if len(traj.arc_on) == len(traj.positions) else None,
-                     "line": [traj.line[k] for k in ks] if len(traj.line) == len(traj.positions) else None}
-            names = traj.joint_names
-        else:
-            qs, codes, values, names = inst.home_q[None, :], [0.0], None, inst.joint_names
-            extra = {"trajectorySource": "home"}
-        extra = {k: v for k, v in extra.items() if v is not None}
-        motion[inst.name] = (qs, codes, values, names, extra, len(ks))
-        end_code = max(end_code, codes[-1])
+        traj, source = trajs.get(inst.name, (None, "home"))
+        if traj is not None and traj.model != inst.model.name:
+            ctx.warn(f"scene: trajectory of {inst.name} is for model {traj.model}, the cell has {inst.model.name}")
+        motion[inst.name] = robot_motion(inst, traj, source, options)
+    end_code = max([m.codes[-1] for m in motion.values()], default=0.0)
 
     layer_data = {
         "olp:exporter": "olp usd",
@@ -140,8 +180,9 @@ def export_scene(inputs, ctx, options) -> SceneReport:
         robot_parts[inst.name] = parts
         for name in skipped:
             ctx.warn(f"scene: robot {inst.name}: visual geometry {name} is not a box, cylinder or sphere; not drawn")
-        qs, codes, values, names, extra, _ = motion[inst.name]
-        usd_stage.add_robot(stage, inst, "/World/Cell", cell_names, qs, codes, values, names, parts, extra)
+        m = motion[inst.name]
+        usd_stage.add_robot(stage, inst, "/World/Cell", cell_names, m.qs, m.codes, m.values, m.names, parts,
+                            {"trajectorySource": m.source}, m.held)
     usd_path = ctx.output_path("scene", options.usd_name)
     stage.GetRootLayer().Export(str(usd_path))
     files = [ctx.relative(usd_path)]
@@ -157,7 +198,7 @@ def export_scene(inputs, ctx, options) -> SceneReport:
             if tube is not None:
                 tubes.append(Part(f"seam_{seam_prims[seam.id]}", tube, rgb))
         robots_posed = [p for inst in instances
-                        for p in robot_parts_at(inst, static_pose(motion[inst.name]), robot_parts[inst.name])]
+                        for p in robot_parts_at(inst, motion[inst.name].static_q, robot_parts[inst.name])]
         if options.glb:
             glb_path = ctx.output_path("scene", "scene.glb")
             glb_writer.write_glb(glb_path, plates + tubes + robots_posed)
@@ -176,5 +217,13 @@ def export_scene(inputs, ctx, options) -> SceneReport:
         "time_codes_per_second": usd_stage.TIME_CODES_PER_SECOND,
         "seams": len(seam_prims),
         "teaching_points": n_tp,
-        "robots": {name: {"samples": m[5], "source": m[4]["trajectorySource"]} for name, m in motion.items()},
+        "robots": {name: _robot_extra(m) for name, m in motion.items()},
     })
+
+
+def _robot_extra(m: RobotMotion) -> dict:
+    out: dict = {"samples": m.samples, "source": m.source}
+    if m.tcp_error_bound is not None:
+        out["tcp_error_bound_mm"] = round(m.tcp_error_bound[0], 6)
+        out["tcp_error_bound_deg"] = round(m.tcp_error_bound[1], 6)
+    return out

@@ -28,9 +28,15 @@ class UsdSceneExporter(SceneExporter):
           programs) or ``.usda`` (text).
         - ``glb``/``png``: also write ``scene/scene.glb`` (static scene, robots at home,
           Y-up) and ``scene/preview.png`` (top and isometric views).
-        - ``max_samples``: keep at most about this many samples per robot (every k-th
-          sample, k = ceil(n / max_samples), plus the last); time codes stay true sample
-          indices. ``None`` (default) keeps every 16 ms sample.
+        - ``tcp_tolerance_mm``/``tcp_tolerance_deg``: the animation keeps only the samples
+          the motion needs (:mod:`olp_core.scene.decimate`): between two kept samples the
+          joints are interpolated linearly, as a USD player does, and the TCP stays within
+          this distance (mm) and angle (deg) of the true motion at every 16 ms sample.
+          Every kept sample is at its true time code; 0 and 0 keep every sample that is
+          not exactly on the line between its neighbours.
+        - ``max_samples``: instead, keep about this many samples per robot (every k-th
+          sample, k = ceil(n / max_samples), plus the last; no error bound). ``None``
+          (default): the error-bounded thinning above.
         - ``seam_width_mm``: drawn diameter of the seam curves; ``axis_mm``: length of the
           teaching-point axes.
         - ``torch_radius_mm``, ``tip_radius_mm``, ``tip_length_mm``: the torch capsules
@@ -40,6 +46,8 @@ class UsdSceneExporter(SceneExporter):
         usd_name: str = "scene.usdc"
         glb: bool = True
         png: bool = True
+        tcp_tolerance_mm: float = Field(default=0.5, ge=0)
+        tcp_tolerance_deg: float = Field(default=0.1, ge=0)
         max_samples: int | None = Field(default=None, ge=2)
         seam_width_mm: float = Field(default=8.0, gt=0)
         axis_mm: float = Field(default=60.0, gt=0)

@@ -218,9 +218,122 @@ def _continuous(quats: np.ndarray) -> np.ndarray:
     return q
 
 
+def _rigid_inverse(m: np.ndarray) -> np.ndarray:
+    """Inverses of rigid transforms ``m`` (..., 4, 4)."""
+    out = np.zeros_like(m)
+    rt = np.swapaxes(m[..., :3, :3], -1, -2)
+    out[..., :3, :3] = rt
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", rt, m[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def local_link_poses(inst: RobotInstance, qs: np.ndarray) -> np.ndarray:
+    """(n, L, 4, 4): each link's pose relative to its parent link (the root link: relative
+    to the URDF root) at the Pinocchio configurations ``qs`` (n, nq), metres."""
+    import pinocchio as pin
+
+    n, L = len(qs), len(inst.links)
+    world = np.empty((n, L, 4, 4))
+    data, model = inst.pin_data, inst.pin_model
+    fids = [ln.frame_id for ln in inst.links]
+    for k in range(n):
+        pin.framesForwardKinematics(model, data, qs[k])
+        oMf = data.oMf
+        world[k] = [oMf[f].homogeneous for f in fids]
+    local = world.copy()
+    for i, ln in enumerate(inst.links):
+        if ln.parent is not None:
+            local[:, i] = _rigid_inverse(world[:, ln.parent]) @ world[:, i]
+    return local
+
+
+def set_time_samples(layer: Sdf.Layer, path: Sdf.Path, time_codes: Sequence[float], values: Sequence) -> None:
+    """Write ``values`` at ``time_codes`` as the time samples of the attribute at ``path``
+    of ``layer`` (Sdf level: no Usd notices per sample; call inside ``Sdf.ChangeBlock``)."""
+    set_sample = layer.SetTimeSample
+    for t, v in zip(time_codes, values):
+        set_sample(path, t, v)
+
+
+def _joint_motion(inst: RobotInstance, i: int, qs: np.ndarray, local: np.ndarray, values: np.ndarray):
+    """Link ``i``'s motion as a static pose times its joint: ``(S, u, kind, values)`` with
+    ``local[k] = S · M(u, values[k])`` (M a rotation by ``values[k]`` degrees about the unit
+    axis ``u`` of the link frame, or a translation by ``values[k]`` mm along it), or None
+    when the link's poses are not of that form (its frame is not at the joint)."""
+    from olp_core.collision.robot_instance import _set_joint
+
+    iq, nq, kind = inst._q_index[inst.links[i].joint_name]
+    q1 = qs[0].copy()
+    _set_joint(q1, iq, nq, kind, float(values[0]) + 1.0)
+    rel = _rigid_inverse(local[0]) @ local_link_poses(inst, q1[None, :])[0, i]
+    if kind == "prismatic":
+        u = rel[:3, 3] / 0.001
+    else:
+        u = Rotation.from_matrix(rel[:3, :3]).as_rotvec() / np.radians(1.0)
+    if abs(np.linalg.norm(u) - 1.0) > 1e-6:
+        return None
+    u = u / np.linalg.norm(u)
+    motion = _joint_transforms(u, kind, np.asarray(values, float))
+    static = local[0] @ _rigid_inverse(motion[0])
+    if np.abs(static @ motion - local).max() > 1e-9:
+        return None
+    return static, u, kind, np.asarray(values, float)
+
+
+def _joint_transforms(u: np.ndarray, kind: str, values: np.ndarray) -> np.ndarray:
+    """(n, 4, 4): the joint's motion at ``values`` (deg about / mm along the unit axis ``u``)."""
+    m = np.tile(np.eye(4), (len(values), 1, 1))
+    if kind == "prismatic":
+        m[:, :3, 3] = values[:, None] * u[None, :] / 1000.0
+    else:
+        m[:, :3, :3] = Rotation.from_rotvec(np.radians(values)[:, None] * u[None, :]).as_matrix()
+    return m
+
+
+def _joint_op(xf: UsdGeom.Xformable, u: np.ndarray, kind: str, codes: list[float], values: np.ndarray) -> tuple:
+    """Add the time-sampled op of a joint after the link's static translate and orient: a
+    revolute joint about a principal axis ±X/±Y/±Z is ``xformOp:rotateX|Y|Z:joint`` (deg), about
+    another axis a static ``xformOp:orient:jointAxis`` (Z onto the axis), ``rotateZ:joint`` and
+    the inverse orient; a prismatic joint ``xformOp:translate:joint`` (m). Returns the
+    (attribute, time codes, values) to write."""
+    if kind == "prismatic":
+        op = xf.AddTranslateOp(UsdGeom.XformOp.PrecisionDouble, "joint")
+        return op.GetAttr(), codes, [Gf.Vec3d(*v) for v in (values[:, None] * u[None, :] / 1000.0).tolist()]
+    c = int(np.argmax(np.abs(u)))
+    if abs(abs(u[c]) - 1.0) < 1e-12:
+        add = (xf.AddRotateXOp, xf.AddRotateYOp, xf.AddRotateZOp)[c]
+        op = add(UsdGeom.XformOp.PrecisionDouble, "joint")
+        return op.GetAttr(), codes, (np.sign(u[c]) * values).tolist()
+    align, _ = Rotation.align_vectors([u], [[0.0, 0.0, 1.0]])
+    x, y, z, w = align.as_quat()
+    xf.AddOrientOp(UsdGeom.XformOp.PrecisionDouble, "jointAxis").Set(Gf.Quatd(w, x, y, z))
+    op = xf.AddRotateZOp(UsdGeom.XformOp.PrecisionDouble, "joint")
+    xf.AddOrientOp(UsdGeom.XformOp.PrecisionDouble, "jointAxisInverse").Set(Gf.Quatd(w, x, y, z).GetInverse())
+    return op.GetAttr(), codes, values.tolist()
+
+
+def _sampled_pose(xf: UsdGeom.Xformable, local: np.ndarray, codes: list[float], animated: list) -> None:
+    """A translate and an orient op holding ``local`` (n, 4, 4): static where it does not
+    change, else time-sampled (appended to ``animated``)."""
+    t_op = xf.AddTranslateOp(UsdGeom.XformOp.PrecisionDouble)
+    o_op = xf.AddOrientOp(UsdGeom.XformOp.PrecisionDouble)
+    trans = local[:, :3, 3]
+    quats = _continuous(Rotation.from_matrix(local[:, :3, :3]).as_quat())  # x, y, z, w
+    if np.abs(trans - trans[0]).max() < 1e-12:
+        t_op.Set(Gf.Vec3d(*map(float, trans[0])))
+    else:
+        animated.append((t_op.GetAttr(), codes, [Gf.Vec3d(*v) for v in trans.tolist()]))
+    if np.abs(quats - quats[0]).max() < 1e-12:
+        x, y, z, w = quats[0]
+        o_op.Set(Gf.Quatd(float(w), Gf.Vec3d(float(x), float(y), float(z))))
+    else:
+        animated.append((o_op.GetAttr(), codes, [Gf.Quatd(w, x, y, z) for x, y, z, w in quats.tolist()]))
+
+
 def add_robot(stage: Usd.Stage, inst: RobotInstance, parent: str, names: Names, qs: np.ndarray,
               time_codes: Sequence[float], joint_values: np.ndarray | None, joint_names: Sequence[str],
-              parts: dict[int, list[Part]], extra: dict) -> dict[str, str]:
+              parts: dict[int, list[Part]], extra: dict, held: dict | None = None) -> dict[str, str]:
     """One robot as nested link Xforms under ``parent``.
 
     Parameters
@@ -234,39 +347,33 @@ def add_robot(stage: Usd.Stage, inst: RobotInstance, parent: str, names: Names, 
     parts : dict
         Link index → visual meshes in the link frame (:func:`olp_core.scene.meshes.link_parts`).
     extra : dict
-        ``olp:`` attributes for the robot prim (``arcOn``/``line`` arrays are time-sampled).
+        ``olp:`` string attributes for the robot prim.
+    held : dict, optional
+        ``arcOn``/``line`` → (time codes, values): step attributes of the robot prim,
+        written where their value changes (USD holds a bool or int between samples).
 
     Returns
     -------
     dict of str to str
         URDF link name → prim path.
     """
-    import pinocchio as pin
-
     root_name = names(inst.name, "robot")
     root_path = f"{parent}/{root_name}"
     root = UsdGeom.Xform.Define(stage, root_path)
     _set_static_pose(root, inst.world_from_root)
     rprim = root.GetPrim()
+    layer = stage.GetRootLayer()
     _attr(rprim, "olp:robot", Sdf.ValueTypeNames.String, inst.name)
     _attr(rprim, "olp:model", Sdf.ValueTypeNames.String, inst.model.name)
     for key, value in extra.items():
-        if key in ("arcOn", "line"):
-            a = _attr(rprim, f"olp:{key}", Sdf.ValueTypeNames.Bool if key == "arcOn" else Sdf.ValueTypeNames.Int,
-                      None, uniform=False)
-            for t, v in zip(time_codes, value):
-                a.Set(bool(v) if key == "arcOn" else int(v), Usd.TimeCode(t))
-        else:
-            _attr(rprim, f"olp:{key}", Sdf.ValueTypeNames.String, str(value))
-    # local pose of each link relative to its parent link at every sample
-    n, L = len(qs), len(inst.links)
-    local = np.empty((n, L, 4, 4))
-    data = inst.pin_data
-    for k in range(n):
-        pin.framesForwardKinematics(inst.pin_model, data, qs[k])
-        world = [data.oMf[ln.frame_id].homogeneous for ln in inst.links]
-        for i, ln in enumerate(inst.links):
-            local[k, i] = world[i] if ln.parent is None else np.linalg.solve(world[ln.parent], world[i])
+        _attr(rprim, f"olp:{key}", Sdf.ValueTypeNames.String, str(value))
+    animated: list[tuple] = []  # (attribute, time codes, values), written in one Sdf change block
+    for key, (codes, values) in (held or {}).items():
+        a = _attr(rprim, f"olp:{key}", Sdf.ValueTypeNames.Bool if key == "arcOn" else Sdf.ValueTypeNames.Int,
+                  None, uniform=False)
+        animated.append((a, [float(c) for c in codes], [bool(v) if key == "arcOn" else int(v) for v in values]))
+    codes = [float(t) for t in time_codes]
+    local = local_link_poses(inst, qs)
     paths: dict[str, str] = {}
     column = {nm: j for j, nm in enumerate(joint_names)}
     for i, ln in enumerate(inst.links):
@@ -277,28 +384,20 @@ def add_robot(stage: Usd.Stage, inst: RobotInstance, parent: str, names: Names, 
         prim = xf.GetPrim()
         prim.SetDisplayName(f"{inst.name} {ln.name}")
         _attr(prim, "olp:link", Sdf.ValueTypeNames.String, ln.name)
-        t_op = xf.AddTranslateOp(UsdGeom.XformOp.PrecisionDouble)
-        o_op = xf.AddOrientOp(UsdGeom.XformOp.PrecisionDouble)
-        trans = local[:, i, :3, 3]
-        quats = _continuous(Rotation.from_matrix(local[:, i, :3, :3]).as_quat())  # x, y, z, w
-        if np.abs(trans - trans[0]).max() < 1e-12:
-            t_op.Set(Gf.Vec3d(*map(float, trans[0])))
+        joint = (_joint_motion(inst, i, qs, local[:, i], joint_values[:, column[ln.joint_name]])
+                 if joint_values is not None and ln.joint_name in column else None)
+        if joint is not None:
+            static, axis, kind, values = joint
+            _set_static_pose(xf, static)
+            animated.append(_joint_op(xf, axis, kind, codes, values))
         else:
-            for t, v in zip(time_codes, trans):
-                t_op.Set(Gf.Vec3d(*map(float, v)), Usd.TimeCode(t))
-        if np.abs(quats - quats[0]).max() < 1e-12:
-            x, y, z, w = quats[0]
-            o_op.Set(Gf.Quatd(float(w), Gf.Vec3d(float(x), float(y), float(z))))
-        else:
-            for t, (x, y, z, w) in zip(time_codes, quats):
-                o_op.Set(Gf.Quatd(float(w), Gf.Vec3d(float(x), float(y), float(z))), Usd.TimeCode(t))
+            _sampled_pose(xf, local[:, i], codes, animated)
         if ln.joint_name is not None:
             _attr(prim, "olp:jointName", Sdf.ValueTypeNames.String, ln.joint_name)
             _attr(prim, "olp:jointUnit", Sdf.ValueTypeNames.String, "mm" if ln.joint_kind == "prismatic" else "deg")
             if joint_values is not None and ln.joint_name in column:
                 a = _attr(prim, "olp:jointPosition", Sdf.ValueTypeNames.Double, None, uniform=False)
-                for t, v in zip(time_codes, joint_values[:, column[ln.joint_name]]):
-                    a.Set(float(v), Usd.TimeCode(t))
+                animated.append((a, codes, joint_values[:, column[ln.joint_name]].astype(float).tolist()))
         for p in parts.get(i, []):
             m = add_mesh(stage, f"{path}/{names(f'{inst.name}_{ln.name}_{p.name}', 'geom')}",
                          p.mesh.vertices, p.mesh.faces, p.rgb)
@@ -307,4 +406,7 @@ def add_robot(stage: Usd.Stage, inst: RobotInstance, parent: str, names: Names, 
             tcp = UsdGeom.Xform.Define(stage, f"{path}/{names(f'{inst.name}_tcp', 'tcp')}")
             _set_static_pose(tcp, inst.tcp_in_flange)
             _axes(stage, f"{tcp.GetPath()}/{names(f'{inst.name}_tcp_axes', 'axes')}", 0.05)
+    with Sdf.ChangeBlock():
+        for attr, ts, values in animated:
+            set_time_samples(layer, attr.GetPath(), ts, values)
     return paths
