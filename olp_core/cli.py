@@ -214,6 +214,15 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
 
             render_block(data, warnings, Console())
 
+    @app.command()
+    def trajectory(path: Path = typer.Argument(..., help="A trajectory or trace file (.npz or .json).")) -> None:
+        """Read a trajectory (check/*.trajectory.*) or controller trace (link/*.trace.*) and print
+        what it holds as JSON: format, robot, samples, duration (s), joints with unit and range."""
+        with user_errors(session):
+            from olp_core.motion.io import trajectory_summary
+
+            print(json.dumps(trajectory_summary(path), indent=2))
+
     _register_plugin_commands(app, session)
     return app
 

@@ -146,4 +146,4 @@ def test_trajectory_files_round_trip_and_are_deterministic(tmp_path, m6ib):
         assert back.positions == pytest.approx(tr.positions, abs=0)
         assert list(back.arc_on) == list(tr.arc_on) and list(back.line) == list(tr.line)
     assert write_trajectory(tr, tmp_path / "c").suffix == ".json"  # auto: short → JSON
-    assert np.load(pn)["positions"].shape == (30, 6)
+    assert np.load(pn)["line"].shape == (30,)  # numpy.load opens it: one member per column

@@ -344,6 +344,29 @@ def test_no_trajectory_shows_home_and_bad_trace_is_a_user_error(ctx):
     assert str(err.value).startswith(f"{ctx.out_dir / 'link' / 'R-2.trace.json'}:2:")
 
 
+def test_a_trace_of_another_format_version_is_a_user_error(ctx):
+    import zipfile
+
+    from olp_core.motion.io import SampledTrajectory, write_trajectory
+
+    traj = Trajectory.model_validate_json((ctx.out_dir / "link" / "R-2.trace.json").read_text())
+    path = write_trajectory(SampledTrajectory.from_model(traj), ctx.out_dir / "link" / "R-2", "npz", suffix=".trace")
+    with zipfile.ZipFile(path) as zf:
+        members = {n: zf.read(n) for n in zf.namelist()}
+    meta = json.loads(members["meta.json"])
+    meta["version"] = 99
+    members["meta.json"] = json.dumps(meta).encode()
+    with zipfile.ZipFile(path, "w") as zf:
+        for n, data in members.items():
+            zf.writestr(n, data)
+    ctx.state.link = LinkReport(link="t", robots=[RobotRun(robot="R-2", program="P", trace_file="link/R-2.trace.npz")])
+    with pytest.raises(UserInputError) as err:
+        _export(ctx, glb=False, png=False)
+    assert str(err.value) == f"{path}: olp-trajectory format version 99; this olp reads version 2 " \
+                             "(and the version-1 NPZ of earlier olp)"
+    assert not (ctx.out_dir / "scene" / "scene.usda").exists()
+
+
 def test_registered_as_scene_exporter_usd(ctx):
     entry = ctx.plugins.registry.get("scene_exporter", "usd")
     assert entry.impl is UsdSceneExporter and entry.plugin == "olp-core"

@@ -7,17 +7,23 @@ emulator (or to the core it uses) leaves its traces byte-identical.
 The program is ``<RUN>/dsme/<block>_<ROBOT>.job``, the block ``<RUN>/artifacts/read.json``,
 the cell, the injected deviation and the collision mode the job's ``link`` options (unless
 ``--collision`` overrides the mode). Prints one JSON line: the number of 16 ms samples, the
-first 16 hex digits of the SHA-256 of the trace JSON (exactly as ``link/<ROBOT>.trace.json``
-is written), of the full-precision joints, of the TCP poses and of the run report, the error
-(or null), and, when ``<RUN>/link/<ROBOT>.trace.json`` exists and the whole program ran,
-whether the trace equals that file byte for byte. ``--instructions N`` runs only the first N
-instructions (a quicker check, e.g. with collisions reported).
+first 16 hex digits of the SHA-256 of the trace file (exactly as the link stage writes
+``link/<ROBOT>.trace.npz``, the columnar format of docs/trajectory-format.md), of the
+full-precision joints, of the TCP poses and of the run report, the error (or null), and, when
+``<RUN>/link/<ROBOT>.trace.npz`` exists and the whole program ran, whether the trace equals
+that file byte for byte (``equal_to_link_trace``) and sample for sample as
+``olp_core.motion.io.read_trajectory`` reads it (``same_samples_as_link_trace``).
+``--instructions N`` runs only the first N instructions (a quicker check, e.g. with
+collisions reported). A trace file that does not read (another format version, say) is one
+line on stderr and exit code 2.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Optional
@@ -33,9 +39,13 @@ def digest(data: bytes) -> str:
 def main(job_file: Path, run_dir: Path, robot: str,
          collision: Optional[str] = typer.Option(None, help="stop, report or off (default: the job's link option)"),
          instructions: Optional[int] = typer.Option(None, min=1, help="run only the first N instructions")) -> None:
+    import numpy as np
+
     from olp_core.domain import Block
+    from olp_core.errors import UserInputError
     from olp_core.jobs import load_job
-    from olp_core.motion.trajectory import Trajectory
+    from olp_core.motion.io import joint_units_from_urdf, read_trajectory, write_trajectory
+    from olp_dsme_controller.link import trace_trajectory
     from olp_dsme_controller.interpreter import ProgramRuntimeError, RobotController
     from olp_dsme_controller.program import read_job_program, standard_program_texts
     from olp_dsme_controller.robot_models import dsme_robot_model
@@ -62,18 +72,28 @@ def main(job_file: Path, run_dir: Path, robot: str,
             samples.append(s)
     except ProgramRuntimeError as exc:
         error = {"code": exc.code, "message": exc.message, "line": exc.line, "file": exc.file}
-    trace = Trajectory(robot=robot, model=ctl.model_name, dt_s=ctl.dt_s, joint_names=list(ctl.joint_names),
-                       positions=[[round(v, 6) for v in s.joints] for s in samples],
-                       arc_on=[bool(s.arc_on) for s in samples], line=[int(s.line) for s in samples]
-                       ).model_dump_json().encode("utf-8")
-    out = {"samples": len(samples), "trace": digest(trace),
+    traj = trace_trajectory({"robot": robot, "model": ctl.model_name, "dt_s": ctl.dt_s,
+                             "joint_names": list(ctl.joint_names), "positions": [s.joints for s in samples],
+                             "arc_on": [bool(s.arc_on) for s in samples], "line": [int(s.line) for s in samples]},
+                            joint_units_from_urdf(dsme_robot_model(mount.model).urdf, list(ctl.joint_names)))
+    ref = run_dir / "link" / f"{robot}.trace.npz"
+    with tempfile.TemporaryDirectory() as tmp:
+        written = write_trajectory(traj, Path(tmp) / robot, "npz", suffix=".trace").read_bytes()
+    out = {"samples": len(samples), "trace": digest(written),
            "joints": digest(repr([s.joints for s in samples]).encode()),
            "tcp": digest(repr([s.tcp for s in samples]).encode()),
            "report": digest(json.dumps(ex.report(), sort_keys=True).encode()), "error": error,
            "collisions": len(ex.collisions), "run_s": round(time.perf_counter() - t0, 1)}
-    ref = run_dir / "link" / f"{robot}.trace.json"
     if not instructions and ref.exists():
-        out["equal_to_link_trace"] = ref.read_bytes() == trace
+        try:
+            back = read_trajectory(ref)
+        except UserInputError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            raise typer.Exit(2) from None
+        out["equal_to_link_trace"] = ref.read_bytes() == written
+        out["same_samples_as_link_trace"] = bool(
+            np.array_equal(back.positions, traj.positions) and np.array_equal(back.arc_on, traj.arc_on)
+            and np.array_equal(back.line, traj.line))
     print(json.dumps(out))
 
 

@@ -9,15 +9,16 @@ Rule: the controller link's executed trace wins over the checker's simulation.
    is this robot;
 3. else none: the robot stands still at its home configuration.
 
-Relative paths are relative to the run's output folder. Trajectory files are the JSON
-form of :class:`~olp_core.motion.trajectory.Trajectory` (``*.json``) or the NPZ of
-:mod:`olp_core.motion.io` (``*.npz``, for long programs).
+Relative paths are relative to the run's output folder. Trajectory files are the columnar
+NPZ of :mod:`olp_core.motion.io` (``*.npz``: ``docs/trajectory-format.md``, read with
+:func:`~olp_core.motion.io.read_trajectory`) or the JSON form of
+:class:`~olp_core.motion.trajectory.Trajectory` (``*.json``: short programs, and the traces of
+earlier olp versions).
 """
 
 from __future__ import annotations
 
 import json
-import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -68,18 +69,26 @@ def _resolve(ctx: "StageContext", name: str) -> Path:
 
 
 def _robot_of(path: Path) -> str | None:
-    """The ``robot`` a trajectory file is for, None when it is not a trajectory file."""
+    """The ``robot`` a trajectory file is for, None when it is not a trajectory file.
+
+    Raises
+    ------
+    UserInputError
+        An NPZ that does not read as a trajectory, or of another format version."""
+    if path.suffix.lower() == ".npz":
+        from olp_core.motion.io import read_trajectory_meta
+
+        head = read_trajectory_meta(path)
+        robot = head.get("robot")
+        return robot if isinstance(robot, str) else None
     try:
-        if path.suffix.lower() == ".npz":
-            with zipfile.ZipFile(path) as zf:
-                head = json.loads(zf.read("meta.json"))
-        elif path.suffix.lower() == ".json":
+        if path.suffix.lower() == ".json":
             head = json.loads(path.read_text(encoding="utf-8"))
             if not isinstance(head, dict) or "positions" not in head:
                 return None
         else:
             return None
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+    except (OSError, ValueError):
         return None
     robot = head.get("robot") if isinstance(head, dict) else None
     return robot if isinstance(robot, str) else None

@@ -4,8 +4,9 @@ For every robot's written program (``ProgramSet.written``) it sends the job prog
 the ``.pgm``/``.rpy``/``.rule`` triple with the welding conditions filled in from the
 ``.job`` file when the writer wrote one — to the robot's channel of a DSME controller
 over TCP/IP (``olp-dsme/1``), starts all robots, waits for them, and fetches each
-execution trace. The trace is written as a :class:`~olp_core.motion.trajectory.Trajectory`
-JSON to ``link/<robot>.trace.json``; its duration is the robot's ``cycle_time_s``.
+execution trace. The trace is written in the columnar NPZ of :mod:`olp_core.motion.io`
+(``docs/trajectory-format.md``) to ``link/<robot>.trace.npz``; its duration is the robot's
+``cycle_time_s``.
 
 Without ``host``/``port`` in the options the stage starts an emulator itself on a free
 loopback port (a background thread with its own event loop), with the job's cell, and
@@ -30,6 +31,7 @@ if TYPE_CHECKING:
     from olp_core.sections import ReportSection
     from olp_core.stages import LinkInputs
     from olp_core.context import StageContext
+    from olp_core.motion.io import SampledTrajectory
     from olp_core.domain import WrittenProgram
     from olp_core.stages import LinkReport, RobotRun
 
@@ -219,16 +221,33 @@ def program_parts_from_files(written: "WrittenProgram", ctx: "StageContext", *,
     return {e: read(by_ext[e]) for e in ("pgm", "rpy", "rule")}
 
 
+def trace_trajectory(trace: dict[str, Any], joint_units: list[str] | None = None) -> "SampledTrajectory":
+    """A fetched trace (:meth:`DsmeClient.trace`) as the ``SampledTrajectory`` written to
+    ``link/<robot>.trace.npz``: the joint values rounded to 1e-6 deg / mm (``numpy.round``:
+    exact multiples of 1e-6, which the file stores losslessly), ``arc_on`` and ``line``."""
+    import numpy as np
+
+    from olp_core.motion.io import SampledTrajectory
+
+    names = list(trace["joint_names"])
+    positions = np.round(np.asarray(trace["positions"], np.float64).reshape(-1, len(names)), 6)
+    return SampledTrajectory(trace["robot"], trace["model"], names, positions,
+                             np.asarray(trace["arc_on"], bool), np.asarray(trace["line"], np.int64),
+                             float(trace["dt_s"]), joint_units=joint_units)
+
+
 def write_trace(trace: dict[str, Any], ctx: "StageContext") -> str:
-    """Write a fetched trace as a Trajectory JSON to ``link/<robot>.trace.json``; the
-    path relative to the output folder."""
-    from olp_core.motion.trajectory import Trajectory
+    """Write a fetched trace (:meth:`DsmeClient.trace`) to ``link/<robot>.trace.npz``, the
+    compact columnar form of :mod:`olp_core.motion.io` (``docs/trajectory-format.md``; see
+    :func:`trace_trajectory`); returns the path relative to the output folder."""
+    from olp_core.errors import OlpError
+    from olp_core.motion.io import joint_units_from_urdf, write_trajectory
     from olp_core.naming import safe_filename
 
-    traj = Trajectory(robot=trace["robot"], model=trace["model"], dt_s=trace["dt_s"],
-                      joint_names=list(trace["joint_names"]), positions=[[round(v, 6) for v in row]
-                                                                        for row in trace["positions"]],
-                      arc_on=list(trace["arc_on"]), line=list(trace["line"]))
-    path = ctx.output_path("link", f"{safe_filename(trace['robot'])}.trace.json")
-    path.write_text(traj.model_dump_json(), encoding="utf-8")
+    try:
+        units = joint_units_from_urdf(ctx.robot_model(trace["model"]).urdf, list(trace["joint_names"]))
+    except (KeyError, OlpError):  # a model this run has not registered: units unknown
+        units = None
+    path = write_trajectory(trace_trajectory(trace, units), ctx.output_path("link", safe_filename(trace["robot"])),
+                            "npz", suffix=".trace")
     return ctx.relative(path)

@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from olp_core.context import StageContext
@@ -16,7 +17,7 @@ from olp_core.testing import link_inputs
 from olp_core.domain import Block, BlockGeometry, Mesh, ProgramSet, WrittenProgram
 from olp_core.domain.cell import Cell, Gantry, Placement, RobotMount, Zone
 from olp_core.errors import ControllerError
-from olp_core.motion.trajectory import Trajectory
+from olp_core.motion.io import read_trajectory
 from olp_core.plugins import load_plugins
 from olp_dsme_controller.link import DsmeControllerLink
 
@@ -76,12 +77,15 @@ def test_link_runs_every_robot_on_an_embedded_emulator_and_writes_traces(tmp_pat
     assert [r.robot for r in report.robots] == ["R1", "R2"]
     for r in report.robots:
         assert r.transferred and r.executed and not r.errors and r.lines_executed == 8
-        assert r.trace_file == f"link/{r.robot}.trace.json"
-        traj = Trajectory.model_validate_json((ctx.out_dir / r.trace_file).read_text())
+        assert r.trace_file == f"link/{r.robot}.trace.npz"
+        traj = read_trajectory(ctx.out_dir / r.trace_file)
         assert traj.robot == r.robot and traj.model == "dsme_gantry_robot" and traj.dt_s == 0.016
+        assert traj.joint_units == ["mm"] * 3 + ["deg"] * 7
         assert r.cycle_time_s == pytest.approx(traj.duration_s)
-        assert len(traj.arc_on) == len(traj.positions) == len(traj.line)
+        assert len(traj.arc_on) == len(traj.positions) == len(traj.line) == r.extra["samples"]
         assert sum(traj.arc_on) * 0.016 == pytest.approx(100.0 / 20.0 + 20.0 / 1000.0, abs=0.02)
+        # the joint values are those of the controller rounded to 1e-6, stored exactly
+        assert np.array_equal(traj.positions, np.round(traj.positions, 6))
     # same inputs, byte-identical traces (the port differs, the execution does not)
     for r in report.robots:
         assert (runs[0][0].out_dir / r.trace_file).read_bytes() == (runs[1][0].out_dir / r.trace_file).read_bytes()
