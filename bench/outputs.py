@@ -1,0 +1,111 @@
+"""Bench of a run's outputs: the size of every file, the write and read times of the
+trajectory and trace files, and the scene stage's seconds — for a run and, optionally, a run
+of an earlier olp to compare with.
+
+Run fr65 first (a whole job: through the lock on a shared machine), then the bench::
+
+    flock /work/heavy.lock nice -n 5 .venv/bin/olp run jobs/fr65.yaml --out out/fr65
+    .venv/bin/python bench/outputs.py out/fr65 [--before OTHER_RUN]
+
+``--before`` names the output folder of the same job run by an earlier olp (e.g. main's):
+its files are listed beside and read with this olp's reader (JSON traces and version-1 NPZ
+are still read), written again in their own format. Times are wall seconds of one
+``read_trajectory`` / ``write_trajectory`` per file (best of ``--repeat``); the scene stage's
+seconds come from each run's ``summary.json``. Prints tables; no test runs this.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+TRAJECTORY_SUFFIXES = (".trajectory.npz", ".trajectory.json", ".trace.npz", ".trace.json")
+
+
+def files_of(run: Path) -> dict[str, int]:
+    """Relative path → size (bytes) of every file of an output folder."""
+    return {str(p.relative_to(run)): p.stat().st_size for p in sorted(run.rglob("*")) if p.is_file()}
+
+
+def _best(fn, repeat: int) -> tuple[float, object]:
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def trajectory_times(path: Path, repeat: int) -> tuple[float, float, int]:
+    """(read s, write s, samples) of one trajectory or trace file, written again in its own form."""
+    from olp_core.motion.io import read_trajectory, write_trajectory
+
+    read_s, traj = _best(lambda: read_trajectory(path), repeat)
+    name = path.name
+    suffix = ".trace" if ".trace." in name else ".trajectory"
+    fmt = "npz" if name.endswith(".npz") else "json"
+    with tempfile.TemporaryDirectory() as tmp:
+        write_s, _ = _best(lambda: write_trajectory(traj, Path(tmp) / "x", fmt, suffix=suffix), repeat)
+    return read_s, write_s, len(traj.positions)
+
+
+def scene_seconds(run: Path) -> float | None:
+    try:
+        summary = json.loads((run / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return next((s["seconds"] for s in summary.get("stages", []) if s.get("stage") == "scene"), None)
+
+
+def _mb(n: int | None) -> str:
+    return "—" if n is None else f"{n / 1e6:8.2f}"
+
+
+def _s(x: float | None) -> str:
+    return "—" if x is None else f"{x:7.2f}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run", type=Path, nargs="?", default=Path("out/fr65"))
+    ap.add_argument("--before", type=Path, default=None, help="the same job's output folder from an earlier olp")
+    ap.add_argument("--repeat", type=int, default=1, help="time each read/write this many times, keep the best")
+    ap.add_argument("--all", action="store_true", help="list every file (default: files of 100 kB or more)")
+    a = ap.parse_args()
+    runs = [("after", a.run)] + ([("before", a.before)] if a.before else [])
+    sizes = {label: files_of(run) for label, run in runs}
+
+    print(f"Output files (MB): {a.run}" + (f" vs {a.before}" if a.before else ""))
+    rows = sorted(set().union(*[set(s) for s in sizes.values()]))
+    shown = [r for r in rows if a.all or max(s.get(r, 0) for s in sizes.values()) >= 100_000]
+    print(f"{'file':44s} {'after':>8s}" + (f" {'before':>8s}" if a.before else ""))
+    for r in shown:
+        print(f"{r:44s} {_mb(sizes['after'].get(r))}" + (f" {_mb(sizes['before'].get(r))}" if a.before else ""))
+    rest = {label: sum(v for k, v in s.items() if k not in shown) for label, s in sizes.items()}
+    print(f"{'(other files)':44s} {_mb(rest['after'])}" + (f" {_mb(rest['before'])}" if a.before else ""))
+    print(f"{'total':44s} {_mb(sum(sizes['after'].values()))}"
+          + (f" {_mb(sum(sizes['before'].values()))}" if a.before else ""))
+
+    print()
+    print("Trajectory and trace files: read_trajectory / write_trajectory (s)")
+    print(f"{'run':7s} {'file':30s} {'samples':>8s} {'MB':>8s} {'write s':>8s} {'read s':>8s}")
+    for label, run in runs:
+        for rel, size in sizes[label].items():
+            if rel.endswith(TRAJECTORY_SUFFIXES):
+                read_s, write_s, n = trajectory_times(run / rel, a.repeat)
+                print(f"{label:7s} {rel:30s} {n:8d} {_mb(size)} {_s(write_s)}  {_s(read_s)}")
+
+    print()
+    print("Scene stage (s, from summary.json)")
+    for label, run in runs:
+        art = run / "artifacts" / "scene.json"
+        scene = json.loads(art.read_text()) if art.is_file() else {}
+        kept = {r: v.get("samples") for r, v in (scene.get("extra", {}).get("robots") or {}).items()}
+        print(f"{label:7s} {_s(scene_seconds(run))}   samples kept per robot: {kept}")
+
+
+if __name__ == "__main__":
+    main()
