@@ -45,4 +45,5 @@ stages:
   - stage: scene
     use: usd
     options:
-      max_samples: 20000     # per robot: every k-th 16 ms sample of the executed trace, at its true time code
+      tcp_tolerance_mm: 0.5    # the animation keeps the 16 ms samples of the executed trace the motion needs:
+      tcp_tolerance_deg: 0.1   # the TCP within 0.5 mm / 0.1 deg of the trace at every sample, true time codes

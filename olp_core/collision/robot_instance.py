@@ -136,6 +136,25 @@ class RobotInstance:
             _set_joint(q, iq, nq, kind, float(v))
         return q
 
+    def qs_from_values(self, values: np.ndarray, joint_names: Sequence[str] | None = None) -> np.ndarray:
+        """:meth:`q_from_values` of every row of ``values`` (K, n): (K, nq), radians and metres."""
+        names = list(joint_names) if joint_names is not None else self.model.joint_names
+        values = np.asarray(values, float).reshape(-1, len(names))
+        qs = np.tile(self.home_q if self.home_q is not None else self._neutral(), (len(values), 1))
+        for c, name in enumerate(names):
+            try:
+                iq, nq, kind = self._q_index[name]
+            except KeyError:
+                raise RobotModelError(f"robot {self.name}: model {self.model.name} has no joint {name!r}") from None
+            if kind == "prismatic":
+                qs[:, iq] = values[:, c] / 1000.0
+            elif nq == 2:
+                a = np.deg2rad(values[:, c])
+                qs[:, iq], qs[:, iq + 1] = np.cos(a), np.sin(a)
+            else:
+                qs[:, iq] = np.deg2rad(values[:, c])
+        return qs
+
     def world_link_poses(self, q: np.ndarray) -> list[np.ndarray]:
         """World poses of :attr:`links` at configuration ``q``.
 

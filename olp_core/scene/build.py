@@ -103,7 +103,7 @@ def robot_motion(inst, traj, source: str, options) -> RobotMotion:
                           np.concatenate(must) if must else ())
         e_mm, e_deg = interpolation_error(values, ks, pos_w, rot_w)
         bound = (float(e_mm.max()), float(e_deg.max()))
-    qs = np.array([inst.q_from_values(values[k], traj.joint_names) for k in ks])
+    qs = inst.qs_from_values(values[ks], traj.joint_names)
     scale = traj.dt_s / SAMPLE_S
     codes = [round(float(k) * scale, 9) for k in ks]
     held = {}

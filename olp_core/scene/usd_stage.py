@@ -212,9 +212,9 @@ def add_teach_points(stage: Usd.Stage, seams, seam_prims: dict[str, str], axis_m
 def _continuous(quats: np.ndarray) -> np.ndarray:
     """Flip quaternion signs (shape (n, 4)) so consecutive samples lie in one hemisphere."""
     q = quats.copy()
-    for k in range(1, len(q)):
-        if np.dot(q[k], q[k - 1]) < 0.0:
-            q[k] = -q[k]
+    if len(q) > 1:
+        flips = np.where(np.einsum("ij,ij->i", q[1:], q[:-1]) < 0.0, -1.0, 1.0)
+        q[1:] *= np.cumprod(flips)[:, None]
     return q
 
 
@@ -257,10 +257,12 @@ def set_time_samples(layer: Sdf.Layer, path: Sdf.Path, time_codes: Sequence[floa
 
 
 def _joint_motion(inst: RobotInstance, i: int, qs: np.ndarray, local: np.ndarray, values: np.ndarray):
-    """Link ``i``'s motion as a static pose times its joint: ``(S, u, kind, values)`` with
-    ``local[k] = S · M(u, values[k])`` (M a rotation by ``values[k]`` degrees about the unit
-    axis ``u`` of the link frame, or a translation by ``values[k]`` mm along it), or None
-    when the link's poses are not of that form (its frame is not at the joint)."""
+    """Link ``i``'s motion as a static pose times its joint: ``(S, u, kind)`` with
+    ``local[k] = S · M(u, values[k])`` at the configurations ``qs`` (M a rotation by
+    ``values[k]`` degrees about the unit axis ``u`` of the link frame, or a translation by
+    ``values[k]`` mm along it), or None when the link's poses are not of that form (its
+    frame is not at the joint). The form is the model's: checked at a few samples
+    (:func:`_probe_samples`), it holds at all."""
     from olp_core.collision.robot_instance import _set_joint
 
     iq, nq, kind = inst._q_index[inst.links[i].joint_name]
@@ -278,7 +280,17 @@ def _joint_motion(inst: RobotInstance, i: int, qs: np.ndarray, local: np.ndarray
     static = local[0] @ _rigid_inverse(motion[0])
     if np.abs(static @ motion - local).max() > 1e-9:
         return None
-    return static, u, kind, np.asarray(values, float)
+    return static, u, kind
+
+
+def _probe_samples(values: np.ndarray) -> np.ndarray:
+    """A few sample indices that span the motion: the first and last, where each joint is
+    at its smallest and largest, and eight evenly spaced."""
+    n = len(values)
+    picks = [0, n - 1, *np.linspace(0, n - 1, 8).astype(int)]
+    v = np.asarray(values, float).reshape(n, -1)
+    picks += [*np.argmin(v, axis=0), *np.argmax(v, axis=0)]
+    return np.unique(np.asarray(picks, np.int64))
 
 
 def _joint_transforms(u: np.ndarray, kind: str, values: np.ndarray) -> np.ndarray:
@@ -373,7 +385,15 @@ def add_robot(stage: Usd.Stage, inst: RobotInstance, parent: str, names: Names, 
                   None, uniform=False)
         animated.append((a, [float(c) for c in codes], [bool(v) if key == "arcOn" else int(v) for v in values]))
     codes = [float(t) for t in time_codes]
-    local = local_link_poses(inst, qs)
+    probe = _probe_samples(qs if joint_values is None else joint_values)
+    local = local_link_poses(inst, qs[probe])  # the poses at a few samples: the rest follows from the joints
+    every: list[np.ndarray] = []  # every sample's local poses, computed only when a link needs them
+
+    def all_local(i: int) -> np.ndarray:
+        if not every:
+            every.append(local_link_poses(inst, qs))
+        return every[0][:, i]
+
     paths: dict[str, str] = {}
     column = {nm: j for j, nm in enumerate(joint_names)}
     for i, ln in enumerate(inst.links):
@@ -384,14 +404,17 @@ def add_robot(stage: Usd.Stage, inst: RobotInstance, parent: str, names: Names, 
         prim = xf.GetPrim()
         prim.SetDisplayName(f"{inst.name} {ln.name}")
         _attr(prim, "olp:link", Sdf.ValueTypeNames.String, ln.name)
-        joint = (_joint_motion(inst, i, qs, local[:, i], joint_values[:, column[ln.joint_name]])
-                 if joint_values is not None and ln.joint_name in column else None)
+        moving = joint_values is not None and ln.joint_name in column
+        joint = (_joint_motion(inst, i, qs[probe], local[:, i], joint_values[probe, column[ln.joint_name]])
+                 if moving else None)
         if joint is not None:
-            static, axis, kind, values = joint
+            static, axis, kind = joint
             _set_static_pose(xf, static)
-            animated.append(_joint_op(xf, axis, kind, codes, values))
+            animated.append(_joint_op(xf, axis, kind, codes, np.asarray(joint_values[:, column[ln.joint_name]], float)))
+        elif not moving and np.abs(local[:, i] - local[0, i]).max() < 1e-12:
+            _set_static_pose(xf, local[0, i])
         else:
-            _sampled_pose(xf, local[:, i], codes, animated)
+            _sampled_pose(xf, all_local(i), codes, animated)
         if ln.joint_name is not None:
             _attr(prim, "olp:jointName", Sdf.ValueTypeNames.String, ln.joint_name)
             _attr(prim, "olp:jointUnit", Sdf.ValueTypeNames.String, "mm" if ln.joint_kind == "prismatic" else "deg")
