@@ -9,7 +9,10 @@ Run fr65 first (a whole job: through the lock on a shared machine), then the ben
 
 ``--before`` names the output folder of the same job run by an earlier olp (e.g. main's):
 its files are listed beside and read with this olp's reader (JSON traces and version-1 NPZ
-are still read), written again in their own format. Times are wall seconds of one
+are still read), written again in their own format. ``--legacy`` writes each trajectory of
+the run also as the previous olp did — a trace as ``Trajectory`` JSON (``link/*.trace.json``),
+a checker trajectory as the version-1 NPZ (``positions.npy`` float64) — and times and sizes
+that beside the columnar file: the formats compared on the same samples. Times are wall seconds of one
 ``read_trajectory`` / ``write_trajectory`` per file (best of ``--repeat``); the scene stage's
 seconds come from each run's ``summary.json``. Prints tables; no test runs this.
 """
@@ -52,6 +55,45 @@ def trajectory_times(path: Path, repeat: int) -> tuple[float, float, int]:
     return read_s, write_s, len(traj.positions)
 
 
+def legacy_times(path: Path, repeat: int) -> tuple[str, int, float, float]:
+    """(form, bytes, write s, read s) of the trajectory at ``path`` written as the previous
+    olp wrote it: a trace as Trajectory JSON, a checker trajectory as the version-1 NPZ."""
+    import io
+    import zipfile
+
+    import numpy as np
+
+    from olp_core.motion.io import read_trajectory
+
+    traj = read_trajectory(path)
+    with tempfile.TemporaryDirectory() as tmp:
+        if ".trace." in path.name:
+            out = Path(tmp) / "x.trace.json"
+            write_s, _ = _best(lambda: out.write_text(traj.to_model().model_dump_json(), encoding="utf-8"), repeat)
+            form = "JSON"
+        else:
+            out = Path(tmp) / "x.trajectory.npz"
+
+            def write_v1() -> None:
+                meta = {"robot": traj.robot, "model": traj.model, "dt_s": traj.dt_s,
+                        "joint_names": list(traj.joint_names), "segments": [s.model_dump() for s in traj.segments]}
+                with zipfile.ZipFile(out, "w") as zf:
+                    zf.writestr(zipfile.ZipInfo("meta.json", (1980, 1, 1, 0, 0, 0)), json.dumps(meta, sort_keys=True))
+                    for name, arr in (("positions", np.asarray(traj.positions, np.float64)),
+                                      ("arc_on", np.asarray(traj.arc_on, bool)),
+                                      ("line", np.asarray(traj.line, np.int32))):
+                        buf = io.BytesIO()
+                        np.lib.format.write_array(buf, np.ascontiguousarray(arr), allow_pickle=False)
+                        info = zipfile.ZipInfo(f"{name}.npy", (1980, 1, 1, 0, 0, 0))
+                        info.compress_type = zipfile.ZIP_DEFLATED
+                        zf.writestr(info, buf.getvalue(), compresslevel=6)
+
+            write_s, _ = _best(write_v1, repeat)
+            form = "NPZ v1"
+        read_s, _ = _best(lambda: read_trajectory(out), repeat)
+        return form, out.stat().st_size, write_s, read_s
+
+
 def scene_seconds(run: Path) -> float | None:
     try:
         summary = json.loads((run / "summary.json").read_text())
@@ -74,6 +116,7 @@ def main() -> None:
     ap.add_argument("--before", type=Path, default=None, help="the same job's output folder from an earlier olp")
     ap.add_argument("--repeat", type=int, default=1, help="time each read/write this many times, keep the best")
     ap.add_argument("--all", action="store_true", help="list every file (default: files of 100 kB or more)")
+    ap.add_argument("--legacy", action="store_true", help="also write each trajectory as the previous olp did")
     a = ap.parse_args()
     runs = [("after", a.run)] + ([("before", a.before)] if a.before else [])
     sizes = {label: files_of(run) for label, run in runs}
@@ -97,6 +140,9 @@ def main() -> None:
             if rel.endswith(TRAJECTORY_SUFFIXES):
                 read_s, write_s, n = trajectory_times(run / rel, a.repeat)
                 print(f"{label:7s} {rel:30s} {n:8d} {_mb(size)} {_s(write_s)}  {_s(read_s)}")
+                if a.legacy and label == "after":
+                    form, nbytes, w, r = legacy_times(run / rel, a.repeat)
+                    print(f"{'':7s} {'  the same as ' + form:30s} {n:8d} {_mb(nbytes)} {_s(w)}  {_s(r)}")
 
     print()
     print("Scene stage (s, from summary.json)")

@@ -77,6 +77,24 @@ def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
     link = json.loads((out / "artifacts" / "link.json").read_text())
     samples = max(r["extra"]["samples"] for r in link["robots"])
     assert stage.GetEndTimeCode() >= samples - 1 - 1e-9
+    # the traces read through the API; the scene keeps the samples the motion needs, within 0.5 mm / 0.1 deg
+    from olp_core.motion.io import read_trajectory
+
+    scene = json.loads((out / "artifacts" / "scene.json").read_text())["extra"]["robots"]
+    for r in link["robots"]:
+        trace = read_trajectory(out / r["trace_file"])
+        assert r["trace_file"] == f"link/{r['robot']}.trace.npz" and len(trace.positions) == r["extra"]["samples"]
+        assert trace.duration_s == pytest.approx(r["cycle_time_s"])
+        kept = scene[r["robot"]]
+        assert kept["source"] == "link" and kept["samples"] < len(trace.positions) / 5
+        assert kept["tcp_error_bound_mm"] <= 0.5 and kept["tcp_error_bound_deg"] <= 0.1
+
+
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
+def test_fr65_run_fits_in_50_mb(fr65_run):
+    out, _ = fr65_run
+    sizes = {str(p.relative_to(out)): p.stat().st_size for p in out.rglob("*") if p.is_file()}
+    assert sum(sizes.values()) <= 50e6, sorted(sizes.items(), key=lambda kv: -kv[1])[:5]
 
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
