@@ -84,13 +84,10 @@ class SampledTrajectory:
             if s.seam is not None and s.seam not in index:
                 index[s.seam] = len(names)
                 names.append(s.seam)
-        lines = np.asarray(self.line, np.int64)
-        out = np.full(len(lines), -1, np.int16)
-        for value in np.unique(lines):
-            seam = seam_of_line.get(int(value))
-            if seam is not None:
-                out[lines == value] = index[seam]
-        return names, out
+        values, which = np.unique(np.asarray(self.line, np.int64), return_inverse=True)
+        seam_of_value = [seam_of_line.get(int(v)) for v in values]
+        table = np.array([-1 if s is None else index[s] for s in seam_of_value], np.int16)
+        return names, table[which.ravel()] if len(values) else np.zeros(0, np.int16)
 
     def to_model(self) -> Trajectory:
         return Trajectory(robot=self.robot, model=self.model, dt_s=self.dt_s, joint_names=list(self.joint_names),
