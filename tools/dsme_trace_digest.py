@@ -64,6 +64,14 @@ def main(job_file: Path, run_dir: Path, robot: str,
     ctl = RobotController(mount.name, dsme_robot_model(mount.model), mount, job.cell.gantry,
                           collision=collision or link.get("collision", "report"))
     program = ctl.program_from_parts(job_path.stem, {k: v.encode("utf-8") for k, v in texts.items()})
+    ref = run_dir / "link" / f"{robot}.trace.npz"
+    back = None
+    if not instructions and ref.exists():  # read it first: a file that does not read stops here, not after the run
+        try:
+            back = read_trajectory(ref)
+        except UserInputError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            raise typer.Exit(2) from None
     t0 = time.perf_counter()
     ex = ctl.execute(program, world=world)
     samples, error = [], None
@@ -76,7 +84,6 @@ def main(job_file: Path, run_dir: Path, robot: str,
                              "joint_names": list(ctl.joint_names), "positions": [s.joints for s in samples],
                              "arc_on": [bool(s.arc_on) for s in samples], "line": [int(s.line) for s in samples]},
                             joint_units_from_urdf(dsme_robot_model(mount.model).urdf, list(ctl.joint_names)))
-    ref = run_dir / "link" / f"{robot}.trace.npz"
     with tempfile.TemporaryDirectory() as tmp:
         written = write_trajectory(traj, Path(tmp) / robot, "npz", suffix=".trace").read_bytes()
     out = {"samples": len(samples), "trace": digest(written),
@@ -84,12 +91,7 @@ def main(job_file: Path, run_dir: Path, robot: str,
            "tcp": digest(repr([s.tcp for s in samples]).encode()),
            "report": digest(json.dumps(ex.report(), sort_keys=True).encode()), "error": error,
            "collisions": len(ex.collisions), "run_s": round(time.perf_counter() - t0, 1)}
-    if not instructions and ref.exists():
-        try:
-            back = read_trajectory(ref)
-        except UserInputError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            raise typer.Exit(2) from None
+    if back is not None:
         out["equal_to_link_trace"] = ref.read_bytes() == written
         out["same_samples_as_link_trace"] = bool(
             np.array_equal(back.positions, traj.positions) and np.array_equal(back.arc_on, traj.arc_on)
