@@ -328,10 +328,19 @@ def declared_length_mm(w: WeldSpec) -> float:
 
 def wld_text(joints: list[JointSpec]) -> str:
     """The TRIBON welding information file for ``joints``."""
-    out = ["BEGIN_INFO", f"'{BLOCK}';", "BASE 0.0,0.0,0.0,0.0;",
-           "INFO ship=H2105;", f"INFO block={BLOCK};", "INFO stage=subassembly;",
-           f"INFO frames={FIRST_FRAME}-{LAST_FRAME};", f"INFO frame_spacing_mm={FRAME_SPACING:.1f};",
-           "INFO description=double_bottom_panel_with_floors_and_longitudinals;", "INFO units=mm;"]
+    header = ["BEGIN_INFO", f"'{BLOCK}';", "BASE 0.0,0.0,0.0,0.0;",
+              "INFO ship=H2105;", f"INFO block={BLOCK};", "INFO stage=subassembly;",
+              f"INFO frames={FIRST_FRAME}-{LAST_FRAME};", f"INFO frame_spacing_mm={FRAME_SPACING:.1f};",
+              "INFO description=double_bottom_panel_with_floors_and_longitudinals;", "INFO units=mm;"]
+    return wld_from_joints(header, joints, declared_length_mm)
+
+
+def wld_from_joints(header: list[str], joints: list[JointSpec], declared) -> str:
+    """A TRIBON welding information file: the ``header`` lines (``BEGIN_INFO``, the quoted
+    block name, ``BASE``/``INFO`` lines), then every joint and weld in order, numbered
+    J-1.. and W-1..; ``declared(weld)`` gives the declared length (mm); legs and passes
+    follow the joint's thinner plate."""
+    out = list(header)
     wn = 0
     for jn, j in enumerate(joints, start=1):
         out.append("BEGIN_JOINT")
@@ -340,7 +349,7 @@ def wld_text(joints: list[JointSpec]) -> str:
         for w in j.welds:
             wn += 1
             out.append("BEGIN_WELD")
-            out.append(f"W-{wn};{w.position};{fmt_torch(w.torch)};{fmt(declared_length_mm(w))};"
+            out.append(f"W-{wn};{w.position};{fmt_torch(w.torch)};{fmt(declared(w))};"
                        f"{passes_from_leg(leg)};{fmt(leg)};")
             out.append("  BEGIN_SEGMENT")
             for s in w.segments:
