@@ -9,6 +9,7 @@ python-fcl distances.
 from __future__ import annotations
 
 import math
+import os
 import re
 import subprocess
 import sys
@@ -265,13 +266,67 @@ def test_weld_points_lie_on_their_joint_parts(wld, block):
                 assert dist(p, a) <= 0.5 and dist(p, b) <= 0.5, (w.id, p)
 
 
+# --------------------------------------------------------------------------- the classifier on it
+@pytest.fixture(scope="module")
+def seams(block):
+    """The job's classify stage: simple-geometry with its default options, the job's cell."""
+    from olp_core.classify.simple_geometry import SimpleGeometryClassifier
+    from olp_core.context import StageContext
+    from olp_core.jobs import load_job
+
+    cell = load_job(REPO / "jobs" / "deck.yaml").job.cell
+    clf = SimpleGeometryClassifier(SimpleGeometryClassifier.Options())
+    return clf.classify(block, StageContext(cell=cell, out_dir=REPO / "nonexistent")).seams
+
+
+def test_classifier_counts_match_the_files_own_kinds(wld, seams):
+    """simple-geometry gives every weld a class, and the same one this test's rules give from the
+    file: 113 horizontal lines, 45 vertical lines, 16 scallops, 2 holes, no horizontal curve."""
+    joints, welds = wld
+    assert [s.id for s in seams] == [w.id for w in welds]
+    names = {"horizontal_line": "horizontal_line", "vertical_line": "vertical_line", "scallop": "scallop",
+             "hole": "hole", "curve": "horizontal_curve"}
+    assert [s.geometry_class.value for s in seams] == [names[kind_of(w)] for w in welds]
+    counts: dict[str, int] = {}
+    for s in seams:
+        counts[s.geometry_class.value] = counts.get(s.geometry_class.value, 0) + 1
+    assert counts == {"horizontal_line": 113, "vertical_line": 45, "scallop": 16, "hole": 2}
+    assert sum(s.length_mm for s in seams) == pytest.approx(TOTAL_MM, abs=0.5)
+
+
+def test_torch_case_1_is_exactly_the_bracket_feet(wld, seams):
+    """Seed 1's torch case 1 (a short segment between two long ones: the 12 mm wrap round a
+    bracket's sniped toe between 365 mm legs) on the six bracket-to-plate welds, no case elsewhere."""
+    joints, welds = wld
+    feet = {w.id for w in welds
+            if joints[w.joint][0].startswith("PL") and joints[w.joint][1].endswith(("-TB1", "-TB2"))}
+    assert len(feet) == 6
+    assert {s.id for s in seams if s.torch_case is not None} == feet
+    assert {s.torch_case for s in seams if s.id in feet} == {1}
+    assert [s.length_mm for s in seams if s.id in feet] == pytest.approx([742.0] * 6, abs=0.05)  # 365 + 12 + 365
+
+
+def test_teaching_points_lie_over_the_placed_panel(seams):
+    """The job places {O} at (550, -1750, 0) mm in {W}: every weld point lies inside the placed
+    panel, x 550 ... 8950, y -1750 ... 1750, z 0 (the plating) ... 400 (the top of the 400 mm
+    tripping brackets' weld on the web; the longitudinals' welds end at 200)."""
+    pts = np.array([p.position for s in seams for p in s.points])
+    assert pts.min(axis=0).tolist() == pytest.approx([550.0, -1750.0, 0.0], abs=1e-6)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    assert hi[0] <= 8950.0 + 1e-6 and hi[1] <= 1750.0 + 1e-6
+    assert hi[2] == pytest.approx(400.0, abs=1e-6) and lo[2] == pytest.approx(0.0, abs=1e-6)
+
+
 # --------------------------------------------------------------------------- reproducibility
 def test_generator_is_deterministic_and_reproduces_committed_files(tmp_path):
+    """Two runs with different string-hash seeds (a set or dict ordered by hash would show) write
+    the same bytes, and those are the committed files."""
     runs = []
     for n in (1, 2):
         out = tmp_path / f"deck{n}"
+        env = {**os.environ, "PYTHONHASHSEED": str(n)}
         subprocess.run([sys.executable, str(GENERATOR), "--out", str(out)], check=True, capture_output=True,
-                       cwd=REPO)
+                       cwd=REPO, env=env)
         runs.append({name: (out / name).read_bytes() for name in FILES})
     assert runs[0] == runs[1]
     for name in FILES:
