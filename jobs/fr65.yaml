@@ -40,7 +40,6 @@ stages:
   - stage: link
     use: dsme
     options:
-      collision: "off"                     # the check stage has checked the planned motion
       deviation: [3.0, -2.0, 0.0, 0.0]     # the real block lies 3 mm / -2 mm off the drawing; touch sensing finds it
   - stage: scene
     use: usd

@@ -34,6 +34,8 @@ stages:
     use: ga
   - stage: plan
     use: standard
+  - stage: check
+    use: kinematic
   - stage: write
     use: fanuc
     options: {process: arc, weld_speed: schedule, touch: true}

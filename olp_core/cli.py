@@ -1,7 +1,8 @@
 """The ``olp`` command line. Commands parse arguments and call library functions.
 
-Exit codes: 0 success, 2 bad user input (file, job, option), 1 internal failure.
-Tracebacks only with ``--debug``.
+Exit codes: 0 success, 2 bad user input (file, job, option), 1 internal failure, 3 programs
+written but not verified (``olp run``: the check or the controller found problems;
+:mod:`olp_core.run_status`). Tracebacks only with ``--debug``.
 """
 
 from __future__ import annotations
@@ -87,9 +88,15 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
                                                  help="Rerun from this stage, reusing saved artifacts."),
         seed: Optional[int] = typer.Option(None, "--seed", min=0, help="Random seed (overrides the job's)."),
         as_json: bool = typer.Option(False, "--json", help="Print summary.json instead of the report."),
+        allow_issues: bool = typer.Option(False, "--allow-issues",
+                                          help="Exit 0 even when the check or the controller finds problems "
+                                               "(exploration); summary.json still says ok: false."),
         debug: bool = typer.Option(False, "--debug", help="Show full tracebacks."),
     ) -> None:
-        """Run a job: CAD import, classification, sequencing, programs, controller, scene."""
+        """Run a job: CAD import, classification, sequencing, programs, controller, scene.
+
+        Exits 3 when the programs were written but the check or the controller found
+        problems (collisions, unreachable points, a program stopped), unless --allow-issues."""
         session.debug = session.debug or debug
         with user_errors(session):
             from olp_core.jobs import load_job
@@ -98,19 +105,25 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
             loaded = load_job(job)
             plugins = session.plugins
             if as_json:
-                result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed)
+                from olp_core.run_status import status_line
+
+                result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed,
+                                 allow_issues=allow_issues)
                 print(json.dumps(result.summary, indent=2))
-                return
-            from rich.console import Console
+                _stderr(status_line(result.summary, result.out_dir))
+            else:
+                from rich.console import Console
 
-            from olp_core.report import render_run_report
+                from olp_core.progress import run_progress
+                from olp_core.report import render_run_report
 
-            from olp_core.progress import run_progress
-
-            console = Console()
-            with run_progress(Console(stderr=True)) as progress:
-                result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed, progress=progress)
-            render_run_report(result, console)
+                console = Console()
+                with run_progress(Console(stderr=True)) as progress:
+                    result = run_job(loaded, plugins, out=out, from_stage=from_stage, seed=seed, progress=progress,
+                                     allow_issues=allow_issues)
+                render_run_report(result, console)
+        if result.exit_code:
+            raise typer.Exit(result.exit_code)
 
     @app.command()
     def validate(

@@ -58,6 +58,10 @@ class Job(BaseModel):
     a message saying so)."""
     output: str | None = None
     """Output folder, relative to the job file; default ``out/<name>`` in the working folder."""
+    allow_issues: bool = Field(False, strict=True,
+                               description="true: a run whose check or controller finds problems (collisions, "
+                                           "unreachable points, a program stopped) still exits 0, for exploration; "
+                                           "summary.json says ok: false all the same")
 
     @field_validator("plan")
     @classmethod

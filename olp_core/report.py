@@ -133,6 +133,14 @@ def render_run_report(result, console: Console) -> None:
     if st.sequence is not None:
         parts.append(_sequence_panel(st.sequence))
     parts.extend(render_section(x) for x in result.sections)
+    manual = getattr(result, "manual", None)
+    if manual is not None:
+        from olp_core.manual_list import manual_section
+
+        parts.append(render_section(manual_section(manual)))
+    problems = _problems_panel(s)
+    if problems is not None:
+        parts.append(problems)
     files = _files_table(result)
     if files is not None:
         parts.append(files)
@@ -144,3 +152,18 @@ def render_run_report(result, console: Console) -> None:
     console.rule(f"[bold]olp run: {s['job']}[/bold]", align="left")
     for part in parts:
         console.print(part)
+    if "ok" in s:
+        from olp_core.run_status import status_line
+
+        console.print(status_line(s, result.out_dir), style="bold green" if s["ok"] else "bold red",
+                      markup=False, highlight=False, soft_wrap=True)
+
+
+def _problems_panel(s: dict) -> Panel | None:
+    """The run's problems (check and controller), one line each, in red; ``None`` when ok."""
+    reasons = (s.get("problems") or {}).get("reasons") or []
+    if not reasons:
+        return None
+    allowed = " (allowed: --allow-issues / allow_issues)" if s.get("allow_issues") else ""
+    return Panel("\n".join(f"• {r}" for r in reasons), title=f"Problems: the programs are not verified{allowed}",
+                 title_align="left", border_style="red", expand=False)

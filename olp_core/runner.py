@@ -47,6 +47,18 @@ class RunResult:
     timings: list[StageTiming] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     sections: list[ReportSection] = field(default_factory=list)
+    manual: Any = None
+    """The :class:`~olp_core.manual_list.ManualList` of the run (``None`` without a plan)."""
+
+    @property
+    def ok(self) -> bool:
+        """No problem found by the check or the controller (:mod:`olp_core.run_status`)."""
+        return bool(self.summary["ok"])
+
+    @property
+    def exit_code(self) -> int:
+        """What ``olp run`` exits with: 0, or 3 when problems were found and not allowed."""
+        return int(self.summary["exit_code"])
 
 
 def default_output(loaded: LoadedJob) -> Path:
@@ -68,14 +80,21 @@ def _execute(bound: BoundStage, impl: Any, ctx: StageContext, state: BaseModel) 
 
 
 def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, from_stage: str | None = None,
-            seed: int | None = None, progress: RunProgress | None = None) -> RunResult:
+            seed: int | None = None, progress: RunProgress | None = None, allow_issues: bool = False) -> RunResult:
     """Validate and run ``loaded``.
+
+    The run's status is in ``summary["ok"]`` and ``summary["exit_code"]``
+    (:mod:`olp_core.run_status`); a run whose check or controller found problems still
+    completes and moves its output into place. With a plan, the manual-welding list is
+    written as ``manual_welding.csv`` and ``manual_welding.md`` (:mod:`olp_core.manual_list`).
 
     :param out: output folder (default :func:`default_output`).
     :param from_stage: rerun from this stage, loading earlier artifacts from ``out``.
     :param seed: overrides the job's seed.
     :param progress: told when each stage starts and how far the running stage is
         (:class:`~olp_core.context.RunProgress`; default: nothing shown).
+    :param allow_issues: problems found by the check or the controller exit 0 (so does the
+        job's ``allow_issues: true``); ``summary["ok"]`` is false all the same.
     :raises JobValidationError: the job does not validate (nothing ran).
     :raises StageError: a stage failed (names stage, implementation and plugin).
     """
@@ -140,11 +159,26 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
             record_stage_files(tmp, spec.stage, spec.use, stage_fingerprint(spec, loaded.folder))
             timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
         sections = report_sections(valid, state, ctx)
-        summary = build_summary(loaded, ctx, state, timings, sections)
+        manual = write_manual_list(state, ctx, job.name)
+        summary = build_summary(loaded, ctx, state, timings, sections, manual=manual,
+                                allow_issues=allow_issues or job.allow_issues)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     summary_out = dict(summary)
     return RunResult(out_dir=target, summary=summary_out, state=state, timings=timings, warnings=ctx.warnings,
-                     sections=sections)
+                     sections=sections, manual=manual)
+
+
+def write_manual_list(state: Any, ctx: StageContext, job_name: str) -> Any:
+    """The run's :class:`~olp_core.manual_list.ManualList`, written as CSV and Markdown into
+    the run's output folder; ``None`` (nothing written) when the run has no plan."""
+    if state.plan is None or state.seams is None:
+        return None
+    from olp_core.manual_list import CSV_FILE, MARKDOWN_FILE, manual_csv, manual_markdown, manual_welding_list
+
+    manual = manual_welding_list(state.plan, state.seams, state.block, ctx.cell.placement)
+    ctx.output_path(CSV_FILE).write_text(manual_csv(manual), encoding="utf-8")
+    ctx.output_path(MARKDOWN_FILE).write_text(manual_markdown(manual, job_name), encoding="utf-8")
+    return manual
 
 
 def report_sections(valid: ValidJob, state: BaseModel, ctx: StageContext) -> list[ReportSection]:

@@ -260,7 +260,15 @@ class CheckReport(BaseModel):
 
 
 class RobotRun(BaseModel):
-    """What a controller reported for one robot's program."""
+    """What a controller reported for one robot's program.
+
+    ``transferred``: the controller has the program; ``executed``: it ran to its end;
+    ``lines_executed``: how many lines it executed (``None`` when the link only transfers,
+    so ``lines_executed`` set and ``executed`` false means the program stopped before its
+    end); ``errors``: what the controller refused or stopped at (``file:line: message``);
+    ``collisions``: the program lines on which the controller found a collision and, set
+    to report collisions, ran on (a collision it stopped at is in ``errors``). The core's run status
+    (:mod:`olp_core.run_status`) reads these fields, never ``extra``."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -271,6 +279,7 @@ class RobotRun(BaseModel):
     cycle_time_s: float | None = None
     lines_executed: int | None = None
     errors: list[str] = Field(default_factory=list)
+    collisions: int = Field(0, ge=0)
     trace_file: str | None = None
     extra: dict[str, Any] = Field(default_factory=dict)
 

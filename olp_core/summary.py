@@ -8,6 +8,12 @@ check stage's simulation), ``joint_travel_deg``, reachability), ``sequence``,
 ``plan`` (per robot the seams programmed, the seams left out and why), ``programs``
 (paths relative to the output folder), ``files``, ``sections`` (each implementation's own
 figures, by the section's key: :mod:`olp_core.sections`), ``warnings``.
+
+With a plan: ``manual_welding`` (the seams no robot program welds, with their reasons:
+:mod:`olp_core.manual_list`), ``manual_welding_frame``, ``robot_welded_share`` (0–1 of the
+weld length), ``seams_achieved``, ``seams_total``, ``weld_mm_robot``, ``weld_mm_manual``.
+Always: the run's status (:func:`olp_core.run_status.run_status`): ``ok``, ``exit_code``,
+``allow_issues``, ``checked``, ``controller_ran``, ``problems``.
 """
 
 from __future__ import annotations
@@ -24,9 +30,13 @@ def _r(x: float | None, nd: int = 1) -> float | None:
 
 
 def build_summary(loaded: LoadedJob, ctx: StageContext, st: Any, timings: list,
-                  sections: list | None = None) -> dict[str, Any]:
+                  sections: list | None = None, *, manual: Any = None, allow_issues: bool = False) -> dict[str, Any]:
     """``summary.json`` of a run: ``st`` is the run's PipelineState, ``sections`` the
-    implementations' report sections."""
+    implementations' report sections, ``manual`` the run's
+    :class:`~olp_core.manual_list.ManualList` (``None`` without a plan), ``allow_issues``
+    whether problems still exit 0."""
+    from olp_core.run_status import run_status
+
     out: dict[str, Any] = {
         "job": loaded.job.name,
         "job_file": str(loaded.path),
@@ -90,7 +100,13 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, st: Any, timings: list,
             files += list(art.files)
     if st.link is not None:
         files += [r.trace_file for r in st.link.robots if r.trace_file]
+    if manual is not None:
+        from olp_core.manual_list import CSV_FILE, MARKDOWN_FILE
+
+        out.update(manual.summary_fields())
+        files += [CSV_FILE, MARKDOWN_FILE]
     out["files"] = files
     out["sections"] = {x.key: x.data for x in sections or []}
     out["warnings"] = list(ctx.warnings)
+    out.update(run_status(st.check, st.link, allow_issues=allow_issues))
     return out

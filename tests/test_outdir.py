@@ -67,7 +67,7 @@ def test_a_run_writes_a_marker_naming_the_job_and_the_files_of_each_stage(toy_pl
         "read": "toy", "classify": "toy", "sequence": "as-read", "plan": "standard", "write": "toy"}
     assert marker["stages"]["write"]["files"] == ["programs/block_R1.txt"]
     assert [marker["stages"][s]["files"] for s in ("read", "classify", "sequence", "plan")] == [[], [], [], []]
-    assert marker["other_files"] == []
+    assert marker["other_files"] == ["manual_welding.csv", "manual_welding.md"]  # written by the core after the stages
     first = tree(out)
     assert invoke(toy_plugins, "run", toy_job, "--out", out).exit_code == 0
     second = tree(out)

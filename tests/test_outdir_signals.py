@@ -119,5 +119,5 @@ def test_after_sigkill_the_next_run_removes_what_the_killed_run_left(toy_plugins
     assert temporaries(tmp_path) == []
     assert sorted(tree(out)) == [".olp-output", "artifacts/classify.json", "artifacts/plan.json",
                                  "artifacts/read.json", "artifacts/sequence.json", "artifacts/write.json",
-                                 "programs/block_R1.txt",
+                                 "manual_welding.csv", "manual_welding.md", "programs/block_R1.txt",
                                  "summary.json"]

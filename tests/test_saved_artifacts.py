@@ -70,7 +70,8 @@ def test_a_rerun_after_renaming_the_robot_keeps_no_program_of_the_old_name(toy_p
     assert res.exit_code == 0, res.output
     assert sorted(p.name for p in (out / "programs").iterdir()) == ["block_RX.txt"]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["programs"] == summary["files"] == ["programs/block_RX.txt"]
+    assert summary["programs"] == ["programs/block_RX.txt"]
+    assert summary["files"] == ["programs/block_RX.txt", "manual_welding.csv", "manual_welding.md"]
     assert [r["robot"] for r in summary["robots"]] == ["RX"]
     assert json.loads((out / MARKER).read_text())["stages"]["write"]["files"] == ["programs/block_RX.txt"]
 

@@ -166,6 +166,7 @@ class DsmeControllerLink(ControllerLink):
                               "arc_time_s": report.get("arc_time_s"), "touches": report.get("touches", []),
                               "registers": report.get("registers", {}),
                               "collisions": report.get("collisions", [])})
+            run.collisions = len(report.get("collisions", []))
             if report.get("collisions"):
                 first = report["collisions"][0]
                 ctx.warn(f"link: robot {robot}: {len(report['collisions'])} program line(s) with collisions, "
