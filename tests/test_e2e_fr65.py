@@ -22,15 +22,44 @@ def olp(*args):
 
 @pytest.fixture(scope="module")
 def fr65_run(tmp_path_factory):
+    """The whole job as ``olp run`` runs it (no --allow-issues): it exits 0 when the check and
+    the controller found nothing wrong, 3 when they found problems (the output is in place
+    either way; :func:`test_fr65_exit_status_is_honest` holds it to that)."""
     out = tmp_path_factory.mktemp("fr65") / "out"
     res = olp("run", JOB, "--out", out, "--json")
-    assert res.exit_code == 0, res.output
-    return out, json.loads(res.stdout)
+    assert res.exit_code in (0, 3), res.output
+    return out, json.loads(res.stdout), res
+
+
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
+def test_fr65_exit_status_is_honest(fr65_run):
+    out, summary, res = fr65_run
+    check = json.loads((out / "artifacts" / "check.json").read_text())
+    link = json.loads((out / "artifacts" / "link.json").read_text())
+    hits = sum(len(r["collisions"]) for r in check["robots"])
+    unreachable = sum(len(r["unreachable"]) for r in check["robots"])
+    stopped = [r["robot"] for r in link["robots"] if not r["executed"] or r["errors"] or r["collisions"]]
+    clean = hits == 0 and unreachable == 0 and not stopped
+    assert summary["ok"] is clean and summary["checked"] is True and summary["controller_ran"] is True
+    assert res.exit_code == summary["exit_code"] == (0 if clean else 3)
+    last = res.stderr.strip().splitlines()[-1]
+    if clean:
+        assert last.startswith("ok: verified")
+    else:
+        assert last.startswith("NOT VERIFIED: ") and last.endswith("for exploration only (exit 3)")
+        if hits:
+            assert f"check (kinematic): {hits:,} collision(s)" in last
+        assert summary["problems"]["count"] >= hits + unreachable + len(stopped)
+    # the manual-welding list: the seams no program welds, and the share of the weld length robots weld
+    assert summary["seams_total"] == 138
+    assert summary["seams_achieved"] == 138 - len(summary["manual_welding"])
+    assert 0.0 <= summary["robot_welded_share"] <= 1.0
+    assert (out / "manual_welding.csv").read_text().count("\n") == 1 + len(summary["manual_welding"])
 
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
-    out, summary = fr65_run
+    out, summary, _ = fr65_run
     assert summary["job"] == "fr65"
     assert summary["seams"]["count"] == 138
     assert sum(summary["seams"]["by_class"].values()) == 138
@@ -50,7 +79,7 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets(fr65_run):
-    out, summary = fr65_run
+    out, summary, _ = fr65_run
     for r in summary["robots"]:
         assert r["points"] > 0 and r["reachable"] + r["unreachable"] == r["points"]
         # every program went over a socket and ran on the emulated controller; a program the
@@ -70,7 +99,7 @@ def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets
 def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
     from pxr import Usd
 
-    out, summary = fr65_run
+    out, summary, _ = fr65_run
     assert {"scene/scene.usdc", "scene/scene.glb", "scene/preview.png"} <= set(summary["files"])
     stage = Usd.Stage.Open(str(out / "scene" / "scene.usdc"))
     assert stage.GetTimeCodesPerSecond() == 62.5
@@ -81,7 +110,7 @@ def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_second_run_is_byte_identical(fr65_run, tmp_path):
-    out, summary = fr65_run
+    out, summary, _ = fr65_run
     # the programs do not depend on the check, link or scene stages: a shorter job writes the same bytes
     text = JOB.read_text()
     short = tmp_path / "fr65.yaml"

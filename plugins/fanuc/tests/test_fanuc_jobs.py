@@ -136,6 +136,10 @@ def test_fr65_fanuc_arc_programs_uploaded_to_the_loopback_controller(plugins, tm
     assert all(r.transferred for r in res.state.link.robots)
     summary = json.loads((res.out_dir / "summary.json").read_text())
     assert [r["robot"] for r in summary["robots"]] == ["R1", "R2", "R3"]
+    # the job checks its plan (the FANUC cell, the kinematic checker); the status says what it found
+    hits = sum(len(r.collisions) + len(r.unreachable) for r in res.state.check.robots)
+    assert summary["checked"] is True and summary["ok"] is (hits == 0)
+    assert res.exit_code == (0 if hits == 0 else 3)
 
 
 def test_spot21_rewrite_is_byte_identical(spot21, plugins):
