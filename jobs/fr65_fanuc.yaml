@@ -1,6 +1,7 @@
 # FR65-74 (seed 1's FR65-74sl) welded by FANUC M-6iB / ArcMate 100iB arms hanging from the
 # four-axis gantry, as in seed 1's cell: the same block, the same read → classify →
-# sequence (GA) → write pipeline as jobs/fr65.yaml; only the robot model
+# sequence (GA) → plan → check → write pipeline as jobs/fr65.yaml (the kinematic checker
+# verifies the plan with the FANUC cell: reach, joint limits, collisions); only the robot model
 # (fanuc_m6ib_gantry) and the writer (fanuc: ArcTool .LS) differ — a job switches robot
 # brand by configuration alone. Three robots, each with its own zone along X (as in
 # jobs/fr65.yaml); the controller drives each robot's gantry axes as motion group 2

@@ -100,8 +100,8 @@ def link_problems(link: "LinkReport") -> tuple[list[str], dict[str, dict[str, An
 def run_status(check: "CheckReport | None", link: "LinkReport | None", *, allow_issues: bool) -> dict[str, Any]:
     """The ``summary.json`` fields of a run's status: ``ok``, ``exit_code`` (what ``olp run``
     exits with), ``allow_issues``, ``checked`` (a check stage verified the plan),
-    ``controller_ran`` (a link stage ran) and ``problems`` (``count``, ``reasons``, per robot
-    the counts by kind)."""
+    ``controller_ran`` (a link stage ran), ``checker`` and ``link`` (their names) and
+    ``problems`` (``count``, ``reasons``, per robot the counts by kind)."""
     reasons: list[str] = []
     robots: dict[str, dict[str, Any]] = {}
     count = 0
@@ -121,6 +121,7 @@ def run_status(check: "CheckReport | None", link: "LinkReport | None", *, allow_
     ok = not reasons
     return {"ok": ok, "exit_code": EXIT_OK if ok or allow_issues else EXIT_NOT_VERIFIED,
             "allow_issues": allow_issues, "checked": check is not None, "controller_ran": link is not None,
+            "checker": check.checker if check is not None else None, "link": link.link if link is not None else None,
             "problems": {"count": count, "reasons": reasons, "robots": robots}}
 
 
@@ -136,14 +137,12 @@ def status_line(summary: dict[str, Any], out_dir: Any) -> str:
         if n_manual:
             manual += f", {n_manual} on the manual-welding list"
     if summary["ok"]:
+        ran = f"; every program ran to its end on the controller ({summary['link']})" \
+            if summary["controller_ran"] else ""
         if summary["checked"]:
-            what = "verified: no collision, no unreachable point"
-            if summary["controller_ran"]:
-                what += ", every program ran to its end on the controller"
-        elif summary["controller_ran"]:
-            what = "not checked (the job has no check stage); every program ran to its end on the controller"
+            what = f"verified: the check ({summary['checker']}) found no collision and no unreachable point{ran}"
         else:
-            what = "not checked (the job has no check stage)"
+            what = f"not checked (the job has no check stage){ran}"
         return f"ok: {what}{manual}; output in {out_dir}"
     reasons = summary["problems"]["reasons"]
     shown = "; ".join(reasons[:_MAX_LINE_REASONS])

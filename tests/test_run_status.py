@@ -140,8 +140,9 @@ def test_a_clean_check_and_controller_run_exit_0_and_say_verified(tmp_path):
     out = tmp_path / "o"
     res = invoke("run", job_with(tmp_path, check="{}", link="{}"), "--out", out)
     assert res.exit_code == 0, res.output
-    assert last_line(res).startswith("ok: verified: no collision, no unreachable point, every program ran to its end "
-                                     "on the controller; robots weld 2 of 2 seams, 100.0 % of the weld length")
+    assert last_line(res) == ("ok: verified: the check (toy-check) found no collision and no unreachable point; "
+                              "every program ran to its end on the controller (toy-link); robots weld 2 of 2 seams, "
+                              f"100.0 % of the weld length; output in {out}")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["ok"] is True and summary["exit_code"] == 0 and summary["problems"]["count"] == 0
     assert summary["checked"] is True and summary["controller_ran"] is True
