@@ -197,3 +197,36 @@ def test_serve_dsme_listens_on_loopback_and_answers(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def shelf_block() -> Block:
+    """The base plate and a shelf at z = 300 mm over x 1000…2000 mm: R1's program (x 1500 mm)
+    goes down from z 400 to 250 mm through it, R2's (x 4200 mm) does not."""
+    base = plate_block().geometry.meshes[0]
+    shelf = Mesh(name="shelf", vertices=[(1000, -500, 300), (2000, -500, 300), (2000, 500, 300), (1000, 500, 300)],
+                 faces=[(0, 1, 2), (0, 2, 3)])
+    return Block(name="shelf", geometry=BlockGeometry(meshes=[base, shelf]))
+
+
+def test_link_counts_the_collisions_it_reports_and_the_run_status_reads_them(tmp_path):
+    from olp_core.run_status import run_status
+
+    ctx = context(tmp_path / "report")
+    report = DsmeControllerLink().run(link_inputs(program_set(ctx), shelf_block()), ctx)  # default: report
+    r1, r2 = report.robots
+    assert r1.executed and r1.lines_executed == 8 and r1.collisions >= 1 and r1.collisions == \
+        len(r1.extra["collisions"]) and "shelf" in r1.extra["collisions"][0]["detail"]
+    assert r2.executed and r2.collisions == 0
+    status = run_status(None, report, allow_issues=False)
+    assert status["ok"] is False and status["exit_code"] == 3
+    assert status["problems"]["robots"] == {"R1": {"controller_stopped": 0, "controller_errors": 0,
+                                                   "controller_collisions": r1.collisions, "not_transferred": 0}}
+    ctx = context(tmp_path / "stop")
+    report = DsmeControllerLink(DsmeControllerLink.Options(collision="stop")).run(
+        link_inputs(program_set(ctx), shelf_block()), ctx)
+    r1, r2 = report.robots
+    assert not r1.executed and r1.collisions == 0 and r1.lines_executed < 8
+    assert r1.errors and r1.errors[0].startswith("P_R1.pgm:") and "collision" in r1.errors[0]
+    status = run_status(None, report, allow_issues=True)
+    assert status["ok"] is False and status["exit_code"] == 0
+    assert status["problems"]["robots"]["R1"]["controller_stopped"] == 1
