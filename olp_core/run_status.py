@@ -116,8 +116,9 @@ def run_status(check: "CheckReport | None", link: "LinkReport | None", *, allow_
         reasons += more
         for name, d in per.items():
             robots.setdefault(name, {}).update(d)
-            count += (d["controller_stopped"] + d["not_transferred"] + d["controller_collisions"]
-                      + (d["controller_errors"] if not d["controller_stopped"] else 0))
+            # a program stopped or not transferred is one problem (its error says why), else each error is one
+            halted = d["controller_stopped"] or d["not_transferred"]
+            count += (1 if halted else d["controller_errors"]) + d["controller_collisions"]
     ok = not reasons
     return {"ok": ok, "exit_code": EXIT_OK if ok or allow_issues else EXIT_NOT_VERIFIED,
             "allow_issues": allow_issues, "checked": check is not None, "controller_ran": link is not None,

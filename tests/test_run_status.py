@@ -185,7 +185,7 @@ def test_link_problems_read_only_the_typed_fields():
     assert set(robots) == {"C", "D"}
     status = run_status(None, link, allow_issues=False)
     assert status["ok"] is False and status["exit_code"] == 3 and status["checked"] is False
-    assert status["problems"]["count"] == 1 + 1 + 3  # not transferred, its error, 3 collision lines
+    assert status["problems"]["count"] == 1 + 3  # C not transferred (its error says why), D 3 collision lines
     line = status_line({**status, "seams_total": 0}, "out/x")
     assert line == ("NOT VERIFIED: link (l): C pc: program not transferred: refused: disk full; link (l): D pd: ran "
                     "to its end; the controller reported collisions on 3 program line(s); programs written to out/x "
