@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 from pydantic import Field
 
 from olp_core.domain.plan import Plan, RobotPlan
+from olp_core.collision.clearance import Clearances
 from olp_core.plan.options import PlanOptions, TorchWindow
 from olp_core.stages import Planner
 
@@ -34,8 +35,11 @@ class StandardPlanner(Planner):
                              "attitude whose visit is reachable and free of collisions with the block and the "
                              "robot itself on every 16 ms sample; seams no attitude makes safe go on the "
                              "manual-welding list (off: the nominal attitude, unverified)")
-        collision_margin_mm: float = Field(1.0, ge=0, description="distance kept from the plates and the robot's "
-                                           "own links while verifying, mm (as the check stage's)")
+        collision_margin_mm: float = Field(1.0, ge=0, description="distance kept in reserve by the sweep while "
+                                           "verifying, mm (as the check stage's)")
+        body_clearance_mm: Clearances = Field(default_factory=Clearances, description="minimum clearance per "
+                                              "body while verifying (arm, gantry, torch_body, gas_nozzle, wire_tip, "
+                                              "links; as the check stage's clearance_mm), mm")
         torch_window: TorchWindow = Field(default_factory=TorchWindow, description="the freedoms tried where "
                                           "the nominal attitude collides")
         workers: int = Field(0, ge=0, le=64, description="robots planned side by side in worker processes "

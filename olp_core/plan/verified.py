@@ -16,15 +16,17 @@ if TYPE_CHECKING:
     from olp_core.plan.standard import StandardPlanner
 
 
-def _world(block: "Block", ctx: "StageContext"):
-    """The collision world of the cell and block, or None without python-fcl."""
+def _world(block: "Block", ctx: "StageContext", clearances):
+    """The collision world of the cell and block with ``clearances`` per body, or None
+    without python-fcl."""
     if not block.geometry.meshes:
         return None
     try:
         from olp_core.collision import CollisionWorld
+        from olp_core.collision.world import CollisionOptions
     except ImportError:
         return None
-    return CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model)
+    return CollisionWorld.for_cell(block, ctx.cell, ctx.robot_model, CollisionOptions(clearance_mm=clearances))
 
 
 def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "StageContext",
@@ -45,7 +47,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
         from olp_core.geometry.raycast import BlockRays
 
         rays = BlockRays.from_block(block, cell.placement)
-    world = _world(block, ctx)
+    world = _world(block, ctx, o.body_clearance_mm)
     if world is None:
         ctx.warn("plan: visits verified for reachability only (no block geometry, or python-fcl missing): "
                  "collisions are not avoided")
