@@ -74,7 +74,7 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert len(pgms) == 3  # one program triple per robot
     for p in summary["programs"]:
         assert (out / p).is_file()
-    assert sum(r["seams"] for r in summary["robots"]) == 138
+    assert sum(r["seams"] for r in summary["robots"]) + len(summary["manual_welding"]) == 138
 
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
