@@ -6,20 +6,18 @@ from pathlib import Path
 from typing import Any
 
 from olp_core.errors import CadFileError, UserInputError
+from olp_core.limits import check_regular_file
 from olp_core.plugins import Plugins
 
 
 def reader_for_file(path: Path, plugins: Plugins) -> str:
     """The name of the registered CAD reader that recognises ``path`` by content."""
+    check_regular_file(path, what="a CAD file", error=CadFileError)  # never opens a FIFO or a device
     try:
         with open(path, "rb") as fh:
             head = fh.read(4096)
-    except FileNotFoundError:
-        raise CadFileError("file not found", path=path) from None
-    except IsADirectoryError:
-        raise CadFileError("is a folder, expected a CAD file", path=path) from None
     except OSError as exc:
-        raise CadFileError(f"cannot read: {exc.strerror}", path=path) from None
+        raise CadFileError(f"cannot read: {exc.strerror or exc}", path=path) from None
     reg = plugins.registry
     names = reg.names("cad_reader")
     for name in names:
@@ -35,10 +33,7 @@ def read_cad_file(path: Path, plugins: Plugins, reader: str | None = None):
     name = reader or reader_for_file(path, plugins)
     entry = plugins.registry.get("cad_reader", name)
     impl = entry.impl(entry.impl.Options())
-    if path.is_dir():
-        raise CadFileError("is a folder, expected a CAD file", path=path)
-    if not path.is_file():
-        raise CadFileError("file not found", path=path)
+    check_regular_file(path, what="a CAD file", error=CadFileError)
     block = impl.read(path, None)
     return block, name, list(getattr(impl, "warnings", []))
 
@@ -82,20 +77,39 @@ def block_report(block, reader: str) -> dict[str, Any]:
     }
 
 
+RICH_TABLE_ROWS = 1000
+"""Up to this many welds the text report is a rich table; beyond, plain columns (a rich
+table of 20,000 rows takes about 10 s to lay out)."""
+
+
 def render_block(data: dict[str, Any], warnings: list[str], console) -> None:
+    """Print the report of :func:`block_report` (and the reader's warnings) on ``console``."""
+    from rich.markup import escape
     from rich.table import Table
 
     b = data["block"]
-    console.print(f"[bold]{b['name']}[/bold] ({data['reader']}): {len(b['joints'])} joints, "
+    console.print(f"[bold]{escape(b['name'])}[/bold] ({data['reader']}): {len(b['joints'])} joints, "
                   f"{len(data['welds'])} welds, {b['weld_length_mm']:,.1f} mm of weld, {b['plates']} plates")
-    t = Table("weld", "joint", "pos", "segments", "length (mm)", "declared (mm)", "line")
+    header = ("weld", "joint", "pos", "segments", "length (mm)", "declared (mm)", "line")
+    rows = []
     for w in data["welds"]:
         kinds = "+".join(s["kind"] for s in w["segments"])
-        t.add_row(w["id"], w["joint"], w["position"], kinds, f"{w['length_mm']:,.1f}",
-                  "—" if w["declared_length_mm"] is None else f"{w['declared_length_mm']:,.1f}", str(w["line"] or ""))
-    console.print(t)
+        rows.append((w["id"], w["joint"], w["position"], kinds, f"{w['length_mm']:,.1f}",
+                     "—" if w["declared_length_mm"] is None else f"{w['declared_length_mm']:,.1f}",
+                     str(w["line"] or "")))
+    if len(rows) <= RICH_TABLE_ROWS:
+        t = Table(*header)
+        for row in rows:
+            t.add_row(*row)
+        console.print(t)
+    else:
+        widths = [max(len(r[k]) for r in [header, *rows]) for k in range(len(header))]
+        right = {4, 5, 6}
+        lines = ["  ".join(c.rjust(wd) if k in right else c.ljust(wd) for k, (c, wd) in enumerate(zip(r, widths)))
+                 for r in [header, *rows]]
+        console.file.write("\n".join(line.rstrip() for line in lines) + "\n")
     for msg in warnings:
-        console.print(f"[yellow]warning:[/yellow] {msg}")
+        console.print(f"[yellow]warning:[/yellow] {escape(msg)}")
 
 
 __all__ = ["reader_for_file", "read_cad_file", "block_report", "render_block", "UserInputError"]

@@ -18,6 +18,7 @@ from pydantic import ValidationError
 from olp_core.domain import Block, Joint, Part, Segment, Weld, WeldingConditions
 from olp_core.errors import CadFileError
 from olp_core.geometry.arcs import DegenerateArcError, arc_through_points
+from olp_core.limits import MAX_LINE_CHARS, MAX_NAME_CHARS, MAX_PASSES, MAX_SEGMENTS, MAX_WELDS
 from olp_tribon.records import (
     Field,
     Keyword,
@@ -89,6 +90,22 @@ class _Parser:
         self.i = 0
         self.sites: list[WeldSite] = []
         self.notes: list[Note] = []
+        self.segments = 0
+
+    def check_line_lengths(self) -> None:
+        """Refuse a line longer than :data:`~olp_core.limits.MAX_LINE_CHARS` (a weld
+        record is under 200 characters; a one-line file of megabytes is not this format)."""
+        longest = max(self.lines, key=lambda ln: len(ln.text), default=None)
+        if longest is not None and len(longest.text) > MAX_LINE_CHARS:
+            raise self.error(f"line is {len(longest.text):,} characters long: at most {MAX_LINE_CHARS:,} are "
+                             "accepted (docs/limits.md)", longest.number, MAX_LINE_CHARS + 1)
+
+    def name(self, text: str, line: Line, col: int, what: str) -> str:
+        """``text`` when it is at most :data:`~olp_core.limits.MAX_NAME_CHARS` long."""
+        if len(text) > MAX_NAME_CHARS:
+            raise self.error(f"{what} is {len(text):,} characters long: at most {MAX_NAME_CHARS} are accepted "
+                             "(docs/limits.md)", line.number, col)
+        return text
 
     # ------------------------------------------------------------------ helpers
     def error(self, message: str, line: int | None, col: int | None = None) -> CadFileError:
@@ -144,6 +161,7 @@ class _Parser:
 
     # ------------------------------------------------------------------ grammar
     def parse(self) -> ParsedFile:
+        self.check_line_lengths()
         line = self.next_line()
         if line is None:
             raise self.error("empty file: expected a TRIBON welding information file starting with BEGIN_INFO", 1, 1)
@@ -185,7 +203,7 @@ class _Parser:
         name = m.group(1).strip()
         if not name:
             raise self.error("the block name is empty: expected e.g. 'S6G9';", line.number, col)
-        return name, line
+        return self.name(name, line, col, "the block name"), line
 
     def info_block(self, begin: Line) -> Block:
         stack = [_Open("INFO", begin.number)]
@@ -245,7 +263,8 @@ class _Parser:
         value = value.strip()
         if len(value) >= 2 and value[0] == value[-1] == "'":
             value = value[1:-1]
-        return key.strip(), value
+        return self.name(key.strip(), line, kw.rest_col, "the INFO key"), self.name(value, line, kw.rest_col,
+                                                                                  "the INFO value")
 
     def joint_block(self, begin: Line, outer: list[_Open]) -> Joint:
         stack = [*outer, _Open("JOINT", begin.number)]
@@ -267,6 +286,9 @@ class _Parser:
             if kw.name != "BEGIN_WELD":
                 raise self.misplaced(kw, nxt, stack)
             self.expect_bare(kw, nxt)
+            if len(self.sites) >= MAX_WELDS:
+                raise self.error(f"more than {MAX_WELDS:,} welds: at most that many are accepted in one file "
+                                 "(docs/limits.md)", nxt.number, kw.col)
             weld, id_col = self.weld_block(nxt, stack, jid)
             if weld.id in weld_lines:
                 raise self.error(f"duplicate weld id {weld.id!r} in joint {jid!r} (first at line "
@@ -295,9 +317,9 @@ class _Parser:
         passes = 1
         if len(fields) > 4 and fields[4].text != "":
             p = number_from(fields[4], self.path, line.number, what="a number of passes")
-            if p < 1 or p != int(p):
-                raise self.error(f"expected a whole number of passes >= 1, got {fields[4].text!r}", line.number,
-                                 fields[4].col)
+            if p < 1 or p != int(p) or p > MAX_PASSES:
+                raise self.error(f"expected a whole number of passes from 1 to {MAX_PASSES}, got "
+                                 f"{fields[4].text!r}", line.number, fields[4].col)
             passes = int(p)
         leg = None
         if len(fields) > 5 and fields[5].text != "":
@@ -363,6 +385,10 @@ class _Parser:
                 raise self.eof_error(stack)
             kw = keyword_of(line)
             if kw is None:
+                self.segments += 1
+                if self.segments > MAX_SEGMENTS:
+                    raise self.error(f"more than {MAX_SEGMENTS:,} segments: at most that many are accepted in one "
+                                     "file (docs/limits.md)", line.number, line.indent_col)
                 out.append(self.segment(line))
                 site.segment_lines.append(line.number)
                 continue
@@ -412,7 +438,7 @@ class _Parser:
     def nonempty(self, f: Field, line: Line, what: str) -> str:
         if not f.text:
             raise self.error(f"expected {what}, got nothing", line.number, f.col)
-        return f.text
+        return self.name(f.text, line, f.col, what.removeprefix("a ").removeprefix("the "))
 
     def positive(self, f: Field, line: Line, what: str) -> float:
         v = number_from(f, self.path, line.number, what=what)

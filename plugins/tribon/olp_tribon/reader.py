@@ -121,6 +121,7 @@ class TribonReader(CadReader):
             Bad input (file, line, column); a declared-length mismatch when
             ``strict_lengths``.
         """
+        from olp_core.limits import MAX_TEXT_CAD_BYTES, regular_file_bytes
         from olp_tribon.checks import length_mismatches, segment_gaps, welds_outside_geometry
         from olp_tribon.decoding import text_from_bytes
         from olp_tribon.parser import parse_welding_information
@@ -128,10 +129,7 @@ class TribonReader(CadReader):
         self.warnings = []
         path = Path(path)
         source = str(path)
-        try:
-            data = path.read_bytes()
-        except OSError as exc:
-            raise CadFileError(f"cannot read the file: {exc.strerror or exc}", path=source) from None
+        data = regular_file_bytes(path, max_bytes=MAX_TEXT_CAD_BYTES, what=_EXPECTED, error=CadFileError)
         text = text_from_bytes(data, source=source, expected=_EXPECTED)
         parsed = parse_welding_information(text, source=source)
         opts = self.options

@@ -8,11 +8,11 @@ line (a tab counts as one character).
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 
 from olp_core.errors import CadFileError
+from olp_core.limits import MAX_COORDINATE, magnitude_problem
 
 #: Keywords the grammar knows (upper case; the file may use any case).
 BLOCK_NAMES = ("INFO", "JOINT", "WELD", "SEGMENT")
@@ -21,7 +21,7 @@ KEYWORDS = frozenset({*(f"BEGIN_{b}" for b in BLOCK_NAMES), *(f"END_{b}" for b i
 
 _LINE_END = re.compile(r"\r\n|\r|\n")
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")  # ASCII digits only
 _POINT_TOKEN = re.compile(r"[^\s,]+|,")
 
 
@@ -115,14 +115,22 @@ def fields_of(text: str, col: int) -> list[Field]:
 
 
 def number_from(field: Field, path: str | None, line: int, *, what: str = "a number") -> float:
-    """The number written in ``field`` (ints, decimals, exponents, leading sign)."""
+    """The number written in ``field`` (ASCII digits: ints, decimals, exponents, leading
+    sign), at most :data:`~olp_core.limits.MAX_COORDINATE` in magnitude (mm, or the
+    field's unit), so that no length computed from the file can overflow."""
     if not _NUMBER.fullmatch(field.text):
         got = repr(field.text) if field.text else "nothing"
         raise CadFileError(f"expected {what}, got {got}", path=path, line=line, column=field.col)
     value = float(field.text)
-    if not math.isfinite(value):
-        raise CadFileError(f"number {field.text!r} is out of range", path=path, line=line, column=field.col)
+    why = magnitude_problem(value, limit=MAX_COORDINATE)
+    if why is not None:
+        raise CadFileError(f"number {_short(field.text)} {why}", path=path, line=line, column=field.col)
     return value
+
+
+def _short(text: str, n: int = 40) -> str:
+    """``repr(text)``, cut to about ``n`` characters."""
+    return repr(text if len(text) <= n else text[:n - 3] + "...")
 
 
 def points_from(field: Field, path: str | None, line: int) -> list[tuple[list[float], Field]]:

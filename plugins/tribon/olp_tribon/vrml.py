@@ -16,7 +16,6 @@ file in metres).
 
 from __future__ import annotations
 
-import gzip
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,6 +25,17 @@ import numpy as np
 
 from olp_core.domain import Mesh
 from olp_core.errors import CadFileError
+from olp_core.limits import (
+    MAX_COORDINATE,
+    MAX_GEOMETRY_BYTES,
+    MAX_MESHES,
+    MAX_NESTING,
+    MAX_NODE_INSTANCES,
+    MAX_TRIANGLES,
+    gunzip_capped,
+    magnitude_problem,
+    regular_file_bytes,
+)
 from olp_tribon.decoding import text_from_bytes
 from olp_tribon.vrml_lexer import Token, vrml_tokens
 
@@ -53,6 +63,7 @@ class _VrmlParser:
         self.path = source
         self.defs: dict[str, Node] = {}
         self.last_line = last_line
+        self.depth = 0
 
     def error(self, message: str, tok: Token | None) -> CadFileError:
         if tok is None:
@@ -136,7 +147,19 @@ class _VrmlParser:
         return self.node()
 
     def node(self) -> Node | None:
-        """``[DEF name] Type { body }``, ``USE name`` or ``NULL``."""
+        """``[DEF name] Type { body }``, ``USE name`` or ``NULL``; a node nested more than
+        :data:`~olp_core.limits.MAX_NESTING` deep is an error (not a recursion overflow)."""
+        tok = self.peek()
+        if tok is not None and self.depth >= MAX_NESTING:
+            raise self.error(f"nodes nested more than {MAX_NESTING} deep: at most that is accepted "
+                             "(docs/limits.md)", tok)
+        self.depth += 1
+        try:
+            return self._node()
+        finally:
+            self.depth -= 1
+
+    def _node(self) -> Node | None:
         tok = self.take("a node")
         if tok.text == "NULL":
             return None
@@ -245,8 +268,10 @@ def _numbers(node: Node, name: str, default: list[float] | None, count: int | No
                            path=source, line=where.line, column=where.col)
     out = [v.number() for v in value]
     for v, tok in zip(out, value):
-        if not math.isfinite(v):
-            raise CadFileError(f"number {tok.text!r} in field {name!r} of {node.type} is out of range",
+        why = magnitude_problem(v, limit=MAX_COORDINATE, unit="file units")
+        if why is not None:
+            text = tok.text if len(tok.text) <= 40 else tok.text[:37] + "..."
+            raise CadFileError(f"number {text!r} in field {name!r} of {node.type} {why}",
                                path=source, line=tok.line, column=tok.col)
     return out
 
@@ -303,6 +328,8 @@ class _MeshCollector:
         self.meshes: list[Mesh] = []
         self.names: set[str] = set()
         self.warned: set[str] = set()
+        self.instances = 0
+        self.triangles = 0
 
     def warn_once(self, key: str, message: str) -> None:
         if key not in self.warned:
@@ -317,8 +344,13 @@ class _MeshCollector:
         return out
 
     def walk(self, node: Node, matrix: np.ndarray, label: str | None, depth: int = 0) -> None:
-        if depth > 256:
-            raise CadFileError("VRML nodes nested too deeply (a USE cycle?)", path=self.path, line=node.token.line,
+        if depth > MAX_NESTING:
+            raise CadFileError(f"VRML nodes nested more than {MAX_NESTING} deep (a USE cycle?)", path=self.path,
+                               line=node.token.line, column=node.token.col)
+        self.instances += 1
+        if self.instances > MAX_NODE_INSTANCES:
+            raise CadFileError(f"more than {MAX_NODE_INSTANCES:,} node instances (USE repeats nodes): at most that "
+                               "many are accepted (docs/limits.md)", path=self.path, line=node.token.line,
                                column=node.token.col)
         label = node.def_name or label
         kind = node.type
@@ -361,8 +393,20 @@ class _MeshCollector:
             return
         if len(faces) == 0:
             return
-        homo = np.c_[vertices, np.ones(len(vertices))] @ matrix.T
-        pts = homo[:, :3] * self.unit
+        where = dict(path=self.path, line=geometry.token.line, column=geometry.token.col)
+        self.triangles += len(faces)
+        if self.triangles > MAX_TRIANGLES:
+            raise CadFileError(f"more than {MAX_TRIANGLES:,} triangles: at most that many are accepted in one "
+                               "geometry file (docs/limits.md)", **where)
+        if len(self.meshes) >= MAX_MESHES:
+            raise CadFileError(f"more than {MAX_MESHES:,} shapes: at most that many meshes are accepted in one "
+                               "geometry file (docs/limits.md)", **where)
+        with np.errstate(over="ignore", invalid="ignore"):
+            homo = np.c_[vertices, np.ones(len(vertices))] @ matrix.T
+            pts = homo[:, :3] * self.unit
+        if not np.all(np.abs(pts) <= MAX_COORDINATE):  # also catches inf and nan
+            raise CadFileError(f"{geometry.type} vertices lie beyond {MAX_COORDINATE:,.0f} mm after the Transform "
+                               "chain and the unit (docs/limits.md)", **where)
         name = self.unique(label or f"shape_{len(self.meshes) + 1}")
         self.meshes.append(Mesh(name=name, vertices=[tuple(map(float, p)) for p in pts],
                                 faces=[tuple(map(int, f)) for f in faces]))
@@ -463,16 +507,16 @@ def meshes_from_vrml_text(text: str, *, source: str | None = None, unit_mm: floa
 
 def meshes_from_vrml_file(path: str | Path, *, unit_mm: float = 1.0, warn: Warn | None = None,
                           source: str | None = None) -> list[Mesh]:
-    """:func:`meshes_from_vrml_text` of a ``.wrl`` file (gzip-compressed files too), mm."""
+    """:func:`meshes_from_vrml_text` of a ``.wrl`` file (gzip-compressed files too), mm.
+
+    The file and its inflated text are each at most
+    :data:`~olp_core.limits.MAX_GEOMETRY_BYTES` (inflated in a stream, so a small file
+    that inflates to gigabytes is refused after reading that many bytes)."""
     source = source or str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise CadFileError(f"cannot read the geometry file: {exc.strerror or exc}", path=source) from None
+    data = regular_file_bytes(path, max_bytes=MAX_GEOMETRY_BYTES, what="a VRML97 geometry file", error=CadFileError,
+                              source=source)
     if data[:2] == b"\x1f\x8b":
-        try:
-            data = gzip.decompress(data)
-        except (OSError, EOFError) as exc:
-            raise CadFileError(f"broken gzip-compressed VRML file: {exc}", path=source) from None
+        data = gunzip_capped(data, max_bytes=MAX_GEOMETRY_BYTES, source=source, what="a VRML97 geometry file",
+                             error=CadFileError)
     text = text_from_bytes(data, source=source, expected="a VRML97 file")
     return meshes_from_vrml_text(text, source=source, unit_mm=unit_mm, warn=warn)

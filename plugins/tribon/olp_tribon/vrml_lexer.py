@@ -8,6 +8,7 @@ import re
 from dataclasses import dataclass
 
 from olp_core.errors import CadFileError
+from olp_core.limits import MAX_NAME_CHARS as MAX_WORD_CHARS
 
 _TOKEN = re.compile(
     r"""(?P<ws>[ \t\n,]+)
@@ -18,7 +19,8 @@ _TOKEN = re.compile(
       | (?P<word>[^ \t\n,\#{}\[\]"]+)""",
     re.VERBOSE | re.DOTALL,
 )
-_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|[+-]?0[xX][0-9a-fA-F]+")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|[+-]?0[xX][0-9a-fA-F]{1,16}")
+"""A VRML number in ASCII digits; hexadecimal integers of at most 16 digits (64 bits)."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,9 @@ def vrml_tokens(text: str, *, source: str | None = None) -> list[Token]:
         col = m.start() - line_start + 1
         if kind == "open_string":
             raise CadFileError("unterminated string: expected a closing '\"'", path=source, line=line, column=col)
+        if kind == "word" and len(m.group()) > MAX_WORD_CHARS:
+            raise CadFileError(f"a word of {len(m.group()):,} characters ({m.group()[:20]!r}...): names and numbers "
+                               f"have at most {MAX_WORD_CHARS} (docs/limits.md)", path=source, line=line, column=col)
         if kind in ("punct", "string", "word"):
             out.append(Token(m.group(), line, col, kind))
         newlines = m.group().count("\n")

@@ -94,8 +94,8 @@ CASES = {
                                  "got 4 fields"),
     "weld line with 3 fields": (fig10(weld="W-1;H;0.707,-0.036,-0.706;"), 6, 1, "(4 to 6 fields), got 3 fields"),
     "weld line with 7 fields": (fig10(weld="W-1;H;0,0,1;525;1;6;x;"), 6, 21, "(4 to 6 fields), got 7 fields"),
-    "fractional passes": (fig10(weld="W-1;H;0,0,1;525;2.5;"), 6, 17, "expected a whole number of passes >= 1, "
-                                                                      "got '2.5'"),
+    "fractional passes": (fig10(weld="W-1;H;0,0,1;525;2.5;"), 6, 17, "expected a whole number of passes from 1 "
+                                                                      "to 99, got '2.5'"),
     "zero leg": (fig10(weld="W-1;H;0,0,1;525;2;0;"), 6, 19, "expected a positive leg length in mm, got '0'"),
     "keyword instead of weld line": (doc(*HEAD, "END_WELD"), 6, 1, "expected the weld line 'id; position; "
                                                                   "torch x,y,z; length; [passes; leg;]' after "
@@ -182,5 +182,5 @@ def test_empty_file_on_disk(tmp_path):
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(CadFileError, match="cannot read the file: No such file or directory"):
+    with pytest.raises(CadFileError, match="nope.wld: file not found"):
         TribonReader().read(tmp_path / "nope.wld")
