@@ -17,6 +17,12 @@ import typer
 from olp_core.errors import OlpError, UnreachableError, UserInputError
 
 
+NEGATIVE_VALUES_AS_TYPED = {"ignore_unknown_options": True}
+"""Click settings that pass ``-15.7,12.9,…`` to the command as its argument instead of
+refusing it as an unknown option ``-1`` (the commands have no short options; ``--``
+before the values works too)."""
+
+
 def _fail(message: str, code: int = 2) -> None:
     print(f"error: {message}", file=sys.stderr)
     raise typer.Exit(code)
@@ -150,9 +156,11 @@ def add_commands(app: typer.Typer) -> None:
     robot = typer.Typer(help="Kinematics of one robot model (controller joint convention, mm, deg).",
                         no_args_is_help=True)
 
-    @robot.command("fk")
+    @robot.command("fk", context_settings=NEGATIVE_VALUES_AS_TYPED,
+                   epilog="Negative values as typed: olp robot fk fanuc_m6ib -15.7,12.9,-30,0,-90,0")
     def fk_cmd(name: str = typer.Argument(..., help="robot model name (see `olp robots`)"),
-               joints: str = typer.Argument(..., help="J1,...,Jn in degrees (mm for gantry axes)"),
+               joints: str = typer.Argument(..., help="J1,...,Jn in degrees (mm for gantry axes), e.g. "
+                                            "-15.7,12.9,-30,0,-90,0"),
                as_json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
         """Flange and TCP pose (x, y, z mm; w, p, r deg) in the robot's base frame."""
         try:
@@ -167,9 +175,11 @@ def add_commands(app: typer.Typer) -> None:
         for w in res.get("warnings", []):
             print(f"warning: {w}", file=sys.stderr)
 
-    @robot.command("ik")
+    @robot.command("ik", context_settings=NEGATIVE_VALUES_AS_TYPED,
+                   epilog="Negative values as typed: olp robot ik fanuc_m6ib 800,-200,300,-180,0,-15")
     def ik_cmd(name: str = typer.Argument(..., help="robot model name (see `olp robots`)"),
-               pose: str = typer.Argument(..., help="x,y,z,w,p,r of the TCP (mm, deg) in the base frame"),
+               pose: str = typer.Argument(..., help="x,y,z,w,p,r of the TCP (mm, deg) in the base frame, e.g. "
+                                          "800,-200,300,-180,0,-15"),
                as_json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
         """Every joint solution within limits for a TCP pose, nearest the home first."""
         try:
