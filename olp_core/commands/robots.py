@@ -176,10 +176,10 @@ def add_commands(app: typer.Typer) -> None:
             print(f"warning: {w}", file=sys.stderr)
 
     @robot.command("ik", context_settings=NEGATIVE_VALUES_AS_TYPED,
-                   epilog="Negative values as typed: olp robot ik fanuc_m6ib 800,-200,300,-180,0,-15")
+                   epilog="Negative values as typed: olp robot ik fanuc_m6ib -800,-200,300,-180,0,-15")
     def ik_cmd(name: str = typer.Argument(..., help="robot model name (see `olp robots`)"),
                pose: str = typer.Argument(..., help="x,y,z,w,p,r of the TCP (mm, deg) in the base frame, e.g. "
-                                          "800,-200,300,-180,0,-15"),
+                                          "-800,-200,300,-180,0,-15"),
                as_json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
         """Every joint solution within limits for a TCP pose, nearest the home first."""
         try:
