@@ -36,10 +36,12 @@ class AnnealResult:
     best: list[float] = field(default_factory=list)
     current: list[float] = field(default_factory=list)
     chains: int = 0
+    stopped: bool = False
+    """True when ``watch`` stopped the run before its own stopping rule."""
 
 
 def anneal(problem: TaskProblem, seed: int, settings: AnnealSettings | None = None,
-           initial: list[int] | None = None) -> AnnealResult:
+           initial: list[int] | None = None, watch=None) -> AnnealResult:
     """Simulated annealing over task orders and directions.
 
     Parameters
@@ -49,6 +51,10 @@ def anneal(problem: TaskProblem, seed: int, settings: AnnealSettings | None = No
     settings : AnnealSettings
     initial : list of int, optional
         Starting order (seed 2 starts from the user's order); default: as given.
+    watch : callable, optional
+        ``watch(chain, best_cost) -> bool``, called after every chain; ``True`` stops
+        the run (the best order so far is returned). Without a stop the result is
+        unchanged.
 
     Returns
     -------
@@ -83,6 +89,7 @@ def anneal(problem: TaskProblem, seed: int, settings: AnnealSettings | None = No
     hist_best, hist_cur = [], []
     same, last = 0, None
     chains = 0
+    stopped = False
     if k - lo < 2:
         return AnnealResult(order, rev, cur, [cur], [cur], 0)
     for chains in range(1, s.max_chains + 1):  # noqa: B007 - the chain count is returned after the loop
@@ -119,6 +126,9 @@ def anneal(problem: TaskProblem, seed: int, settings: AnnealSettings | None = No
         last = cur
         if same >= s.repeat:
             break
+        if watch is not None and watch(chains, best[0]):
+            stopped = True
+            break
         T *= s.alpha
     c, o, r = best
-    return AnnealResult(o, r, order_cost(problem, o, r), hist_best, hist_cur, chains)
+    return AnnealResult(o, r, order_cost(problem, o, r), hist_best, hist_cur, chains, stopped)

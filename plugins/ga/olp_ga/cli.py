@@ -44,18 +44,86 @@ def sequence_command(
     amax: Optional[str] = typer.Option(None, "--amax",
                                        help="metric time: joint accelerations, deg/s² (one or per joint)"),
     out: Optional[Path] = typer.Option(None, "--out", help="folder for convergence.png (default: none written)"),
+    time_limit: Optional[float] = typer.Option(None, "--time-limit", min=0.001, max=86400.0,
+                                               help="stop the search after this many seconds and print the best "
+                                               "order found by then (default: no limit; same seed, same order)"),
 ) -> None:
     """Order the rows of FILE (and print the order, cost and convergence)."""
     from olp_core.commands import exit_with_error
     from olp_core.errors import OlpError
 
     try:
-        _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out)
+        _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out, time_limit)
     except OlpError as err:
         exit_with_error(err)
 
 
-def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out) -> None:
+def check_out_folder(out: Path) -> None:
+    """Raise :class:`UserInputError` unless ``out`` is a folder olp can write into, or a
+    new folder it can create (checked before the search, so that a long run does not
+    end on ``FileExistsError`` or ``PermissionError``)."""
+    import os
+
+    from olp_core.errors import UserInputError
+
+    if out.exists() and not out.is_dir():
+        raise UserInputError("--out: is a file, expected a folder (for convergence.png)", path=out)
+    parent = out
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UserInputError(f"--out: {parent} is a file, so the folder cannot be created", path=out)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UserInputError(f"--out: the folder {parent} is not writable", path=out)
+
+
+def write_convergence(out: Path, sol, title: str, unit: str) -> None:
+    """``out/convergence.png`` (the folder made if needed); an OS refusal (read-only file
+    system, permissions, full disk) is a :class:`UserInputError` naming the folder."""
+    from olp_core.errors import UserInputError
+    from olp_ga.pictures import convergence_png
+
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        convergence_png(out / "convergence.png", sol.best, sol.mean, title=title, unit=unit)
+    except OSError as exc:
+        raise UserInputError(f"--out: cannot write convergence.png: {exc.strerror or exc}", path=out) from None
+
+
+class _Progress:
+    """Progress of a long search on a terminal (stderr): generation, best cost, seconds.
+
+    Shown only when stderr is a terminal and the search has run for ``after_s``
+    seconds; redrawn at most every ``every_s`` seconds."""
+
+    def __init__(self, unit: str, time_limit: float | None, after_s: float = 1.0, every_s: float = 0.25) -> None:
+        from rich.console import Console
+
+        self.console = Console(stderr=True)
+        self.enabled = self.console.is_terminal
+        self.unit, self.time_limit = unit, time_limit
+        self.after_s, self.every_s = after_s, every_s
+        self.status = None
+        self.last = -1.0
+
+    def __call__(self, generation: int, best: float, seconds: float) -> None:
+        if not self.enabled or seconds < self.after_s or seconds - self.last < self.every_s:
+            return
+        self.last = seconds
+        limit = f" of {self.time_limit:g} s" if self.time_limit is not None else ""
+        text = f"sequencing: generation {generation}, best {best:,.3f} {self.unit}, {seconds:.0f} s{limit}"
+        if self.status is None:
+            self.status = self.console.status(text)
+            self.status.start()
+        else:
+            self.status.update(text)
+
+    def close(self) -> None:
+        if self.status is not None:
+            self.status.stop()
+
+
+def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, amax, out, time_limit=None) -> None:
     import numpy as np
 
     from olp_core.errors import UserInputError
@@ -84,25 +152,30 @@ def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, 
         raise UserInputError(f"--lambda {region_lambda}: expected a finite weight >= 0")
     if region_lambda and table.region is None:
         raise UserInputError("--lambda needs a 'region' (or 'mu') column in the file", path=file)
+    if out is not None:
+        check_out_folder(out)
     C = cost_matrix(metric, q, max_speed_deg_s=speeds, max_accel_deg_s2=accels, region_mu=table.region,
                     weight_lambda=region_lambda)
     problem = TaskProblem.from_points(C, closed=closed, start=start)
-    sol = solve_tasks(problem, mode=mode, seed=seed)
+    progress = _Progress(UNITS[metric], time_limit)
+    try:
+        sol = solve_tasks(problem, mode=mode, seed=seed, time_limit_s=time_limit,
+                          progress=progress if progress.enabled else None)
+    finally:
+        progress.close()
     if out is not None:
-        from olp_ga.pictures import convergence_png
-
-        out.mkdir(parents=True, exist_ok=True)
-        convergence_png(out / "convergence.png", sol.best, sol.mean, title=f"{file.name}: {sol.method}",
-                        unit=UNITS[metric])
+        write_convergence(out, sol, f"{file.name}: {sol.method}", UNITS[metric])
     if as_json:
-        sys.stdout.write(json.dumps({"order": [int(i) for i in sol.order], "cost": round(sol.cost, 9),
-                                     "metric": metric, "optimal": sol.optimal,
-                                     "seconds": round(sol.seconds, 4)}) + "\n")
+        result = {"order": [int(i) for i in sol.order], "cost": round(sol.cost, 9), "metric": metric,
+                  "optimal": sol.optimal, "seconds": round(sol.seconds, 4)}
+        if time_limit is not None:
+            result["stopped_by_time_limit"] = sol.stopped_by_time_limit
+        sys.stdout.write(json.dumps(result) + "\n")
         return
-    _report(file, table, sol, metric, UNITS[metric], closed, start)
+    _report(file, table, sol, metric, UNITS[metric], closed, start, time_limit)
 
 
-def _report(file, table, sol, metric, unit, closed, start) -> None:
+def _report(file, table, sol, metric, unit, closed, start, time_limit=None) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -117,7 +190,8 @@ def _report(file, table, sol, metric, unit, closed, start) -> None:
     t.add_row("method", sol.method)
     t.add_row("cost", f"{sol.cost:.3f} {unit}")
     t.add_row("optimal", "yes (proven by the exact solver)" if sol.optimal else "not proven")
-    t.add_row("time", f"{sol.seconds:.2f} s")
+    t.add_row("time", f"{sol.seconds:.2f} s" + (f" (stopped at the time limit of {time_limit:g} s: the best order "
+                                                 "found by then)" if sol.stopped_by_time_limit else ""))
     con.print(t)
     if len(sol.best) > 1:
         con.print(f"convergence over {len(sol.best) - 1} generations, "

@@ -9,11 +9,18 @@ column must hold a number: x, y[, z] in mm, or the joint angles in degrees.
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from olp_core.errors import UserInputError
+from olp_core.limits import (
+    MAX_COORDINATE,
+    MAX_TASK_CSV_BYTES,
+    MAX_TASKS,
+    ascii_number,
+    magnitude_problem,
+    regular_file_bytes,
+)
 
 LABEL_COLUMNS = {"id", "point", "name", "label", "i"}
 REGION_COLUMNS = {"region", "mu"}
@@ -31,17 +38,31 @@ class TaskTable:
     lines: list[int] = field(default_factory=list)
 
 
+def _cell_number(cell: str, column: str, path: Path, line: int, col: int) -> float:
+    """The number in a CSV cell: ASCII digits, at most ``MAX_COORDINATE`` in magnitude
+    (mm or degrees); else a :class:`UserInputError` naming file, line and column."""
+    v = ascii_number(cell)
+    if v is None:
+        text = cell.strip()
+        if text.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+            raise UserInputError(f"expected a finite number in column {column!r}", path=path, line=line, column=col)
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        raise UserInputError(f"expected a number in column {column!r}, found {shown!r}", path=path, line=line,
+                             column=col)
+    why = magnitude_problem(v, limit=MAX_COORDINATE, unit="(mm or degrees)")
+    if why is not None:
+        raise UserInputError(f"number {cell.strip()[:40]!r} in column {column!r} {why}", path=path, line=line,
+                             column=col)
+    return v
+
+
 def read_task_csv(path: str | Path) -> TaskTable:
-    """Parse ``path``; raises :class:`UserInputError` naming file, line and column."""
+    """Parse ``path``; raises :class:`UserInputError` naming file, line and column.
+
+    Limits (docs/limits.md): at most ``MAX_TASK_CSV_BYTES`` bytes and ``MAX_TASKS``
+    rows; numbers in ASCII digits, at most ``MAX_COORDINATE`` in magnitude."""
     p = Path(path)
-    if p.is_dir():
-        raise UserInputError("is a folder, expected a CSV file", path=p)
-    try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise UserInputError("file not found", path=p) from None
-    except OSError as e:
-        raise UserInputError(f"cannot read the file: {e.strerror or e}", path=p) from None
+    raw = regular_file_bytes(p, max_bytes=MAX_TASK_CSV_BYTES, what="a CSV file")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
@@ -84,30 +105,14 @@ def read_task_csv(path: str | Path) -> TaskTable:
             continue
         if len(row) != len(header):
             raise UserInputError(f"expected {len(header)} columns, found {len(row)}", path=p, line=lineno)
-        vals = []
-        for j in value_idx:
-            try:
-                v = float(row[j])
-            except ValueError:
-                raise UserInputError(f"expected a number in column {header[j]!r}, found {row[j].strip()!r}",
-                                     path=p, line=lineno, column=j + 1) from None
-            if not math.isfinite(v):
-                raise UserInputError(f"expected a finite number in column {header[j]!r}", path=p, line=lineno,
-                                     column=j + 1)
-            vals.append(v)
+        if len(values) >= MAX_TASKS:
+            raise UserInputError(f"more than {MAX_TASKS:,} rows: at most that many tasks are accepted "
+                                 "(docs/limits.md)", path=p, line=lineno)
+        vals = [_cell_number(row[j], header[j], p, lineno, j + 1) for j in value_idx]
         values.append(vals)
         labels.append(row[label_idx].strip() if label_idx is not None else str(len(labels)))
         if region_idx is not None:
-            try:
-                mu = float(row[region_idx])
-            except ValueError:
-                raise UserInputError(f"expected a number in column {header[region_idx]!r}, found "
-                                     f"{row[region_idx].strip()!r}", path=p, line=lineno,
-                                     column=region_idx + 1) from None
-            if not math.isfinite(mu):
-                raise UserInputError(f"expected a finite number in column {header[region_idx]!r}", path=p,
-                                     line=lineno, column=region_idx + 1)
-            region.append(mu)
+            region.append(_cell_number(row[region_idx], header[region_idx], p, lineno, region_idx + 1))
         lines.append(lineno)
     if header is None:
         raise UserInputError("the file is empty (expected a header row and one task per row)", path=p)

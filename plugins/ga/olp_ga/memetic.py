@@ -44,6 +44,8 @@ class MemeticResult:
     mean: list[float] = field(default_factory=list)
     generations: int = 0
     evaluations: int = 0
+    stopped: bool = False
+    """True when ``watch`` stopped the run before its own stopping rule."""
 
 
 def nearest_neighbour_tour(D: np.ndarray, start: int) -> np.ndarray:
@@ -124,7 +126,7 @@ def edge_preserving_child(D: np.ndarray, p1: np.ndarray, p2: np.ndarray, rng) ->
 def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generations: int = 200,
                  patience: int = 50, crossover_rate: float = 0.3, near_k: int = 8, kicks: int = 100,
                  seg_max: int = 50, rotate_rate: float = 0.05, or_max: int = 3,
-                 initial: list[np.ndarray] | None = None) -> MemeticResult:
+                 initial: list[np.ndarray] | None = None, watch=None) -> MemeticResult:
     """Run the memetic GA on the node model ``nm``.
 
     Parameters
@@ -151,6 +153,11 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
         Longest chain moved by Or-opt (1–3 seams).
     initial : list of numpy.ndarray, optional
         Extra starting node tours.
+    watch : callable, optional
+        ``watch(generation, best_cost) -> bool``, called after every locally optimised
+        member (generation 0 while the population is built); ``True`` stops the run,
+        which returns the best tour found so far. It draws no random numbers, so
+        without a stop the result is the same as without ``watch``.
 
     Returns
     -------
@@ -188,15 +195,22 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
         pop_f.append(f)
         costs.append(c)
 
+    stopped = False
+
+    def stop(generation: int, best: float) -> bool:
+        nonlocal stopped
+        stopped = stopped or (watch is not None and bool(watch(generation, best)))
+        return stopped
+
     for t in list(initial or []):
         add(*search(*clusters_from_node_tour(cl, t), every, 0))
     for s in rng.permutation(nm.n):
-        if len(pop_o) >= population:
+        if len(pop_o) >= population or (pop_o and stop(0, min(costs))):
             break
         t = nearest_neighbour_tour(nm.CM, int(s))
         if tour_is_feasible(nm, t):
             add(*search(*clusters_from_node_tour(cl, t), every, 0))
-    while len(pop_o) < population:  # fewer feasible starts than members: kicked copies
+    while len(pop_o) < population and not (pop_o and stop(0, min(costs))):  # too few feasible starts: kicked copies
         b = len(pop_o) % max(len(pop_o), 1)
         o0 = pop_o[b] if pop_o else np.r_[cl.pinned, np.delete(every, cl.pinned)]
         f0 = pop_f[b] if pop_f else np.zeros(K, bool)
@@ -210,6 +224,9 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
     gen = 0
     P = len(pop_o)
     for gen in range(1, max_generations + 1):  # noqa: B007 - the generation count is returned after the loop
+        if stopped:
+            gen -= 1
+            break
         for i in range(P):
             o0, f0 = pop_o[i], pop_f[i]
             active: list[int] = []
@@ -226,6 +243,8 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
             evals += 1
             if c <= costs_a[i] + eps:
                 pop_o[i], pop_f[i], costs_a[i] = o, f, c
+            if stop(gen, float(costs_a.min())):
+                break
         if costs_a.min() < best_c - eps:
             best_c = float(costs_a.min())
             since = 0
@@ -233,9 +252,9 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
             since += 1
         best_hist.append(float(costs_a.min()))
         mean_hist.append(float(costs_a.mean()))
-        if since >= patience:
+        if since >= patience or stopped:
             break
     b = int(np.argmin(costs_a))
     tour = node_tour_from_clusters(cl, pop_o[b], pop_f[b])
     cost = float(nm.C[tour, np.roll(tour, -1)].sum())
-    return MemeticResult(tour, cost, best_hist, mean_hist, gen, evals)
+    return MemeticResult(tour, cost, best_hist, mean_hist, gen, evals, stopped)

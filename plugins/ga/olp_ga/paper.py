@@ -200,6 +200,8 @@ class PaperResult:
     best: list[float] = field(default_factory=list)
     mean: list[float] = field(default_factory=list)
     generations: int = 0
+    stopped: bool = False
+    """True when ``watch`` stopped the run before its own stopping rule."""
 
 
 def _segmented_costs(problem: TaskProblem, pop: np.ndarray, cuts: np.ndarray, R: int):
@@ -253,7 +255,7 @@ def _multi_fitness(problem, setup: MultiRobotSetup, pop, cuts, penalty):
 
 
 def paper_ga(problem: TaskProblem, seed: int, settings: PaperSettings | None = None,
-             setup: MultiRobotSetup | None = None) -> PaperResult:
+             setup: MultiRobotSetup | None = None, watch=None) -> PaperResult:
     """Run the paper-mode GA.
 
     Parameters
@@ -264,6 +266,10 @@ def paper_ga(problem: TaskProblem, seed: int, settings: PaperSettings | None = N
     settings : PaperSettings
     setup : MultiRobotSetup, optional
         Zones and reach of several robots; ``None`` = one robot.
+    watch : callable, optional
+        ``watch(generation, best_fitness) -> bool``, called once per generation; ``True``
+        stops the run, which returns the best order of the last evaluated population.
+        It draws no random numbers: without a stop the result is unchanged.
 
     Returns
     -------
@@ -317,6 +323,7 @@ def paper_ga(problem: TaskProblem, seed: int, settings: PaperSettings | None = N
     best_fit, same = np.inf, 0
     fixed_first = R == 1 and problem.start is not None and not problem.closed
     gen = 0
+    stopped = False
     for gen in range(1, s.generations + 1):  # noqa: B007 - the generation count is returned after the loop
         order = np.argsort(-fit, kind="stable")  # worst first, best last (eq. 16)
         pop, cuts, fit, travel, rev = pop[order], cuts[order], fit[order], travel[order], rev[order]
@@ -327,6 +334,9 @@ def paper_ga(problem: TaskProblem, seed: int, settings: PaperSettings | None = N
         else:
             same += 1
         if same >= s.repeat:
+            break
+        if watch is not None and watch(gen, float(fit[-1])):
+            stopped = True
             break
         new_pop = np.empty_like(pop)
         new_cuts = np.empty_like(cuts)
@@ -357,7 +367,7 @@ def paper_ga(problem: TaskProblem, seed: int, settings: PaperSettings | None = N
         fit, travel, rev = evaluate(pop, cuts)
     b = int(np.argmin(fit))
     return PaperResult(pop[b].copy(), rev[b].copy(), cuts[b].copy(), float(travel[b]), float(fit[b]),
-                       best_hist, mean_hist, gen)
+                       best_hist, mean_hist, gen, stopped)
 
 
 def _mutate(child: np.ndarray, cuts: np.ndarray, rate_task: np.ndarray, gantry_u: np.ndarray, R: int, rng,

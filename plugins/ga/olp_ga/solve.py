@@ -33,11 +33,14 @@ class Solution:
     best: list[float] = field(default_factory=list)
     mean: list[float] = field(default_factory=list)
     generations: int = 0
+    stopped_by_time_limit: bool = False
+    """True when ``time_limit_s`` ended the search: the order is the best found by then."""
 
 
 def solve_tasks(problem: TaskProblem, *, mode: str = "default", seed: int = 0,
                 held_karp_nodes: int = 12, exact_max_nodes: int = 60, exact_time_s: float = 30.0,
-                paper=None, anneal_settings=None, memetic_options: dict | None = None) -> Solution:
+                paper=None, anneal_settings=None, memetic_options: dict | None = None,
+                time_limit_s: float | None = None, progress=None) -> Solution:
     """Order the tasks of ``problem``.
 
     Parameters
@@ -55,12 +58,34 @@ def solve_tasks(problem: TaskProblem, *, mode: str = "default", seed: int = 0,
     anneal_settings : olp_ga.anneal.AnnealSettings, optional
     memetic_options : dict, optional
         Keyword arguments of :func:`olp_ga.memetic.memetic_tour`.
+    time_limit_s : float, optional
+        Wall-clock limit, seconds: the GA (or SA) stops at its next check after it and
+        returns the best order found so far (``stopped_by_time_limit``), and the
+        certifying integer programme gets only the time left. ``None`` (the default):
+        no limit, and the same seed gives the same order.
+    progress : callable, optional
+        ``progress(generation, best_cost, seconds)``, called at each check (after every
+        locally optimised member, paper generation or SA chain). It does not change
+        the result.
 
     Returns
     -------
     Solution
     """
     t0 = time.perf_counter()
+    deadline = None if time_limit_s is None else t0 + time_limit_s
+    watched = deadline is not None or progress is not None
+    timed_out = False
+
+    def watch(generation: int, best: float) -> bool:
+        nonlocal timed_out
+        now = time.perf_counter()
+        if progress is not None:
+            progress(generation, best, now - t0)
+        timed_out = timed_out or (deadline is not None and now >= deadline)
+        return timed_out
+
+    hook = watch if watched else None
     k = problem.k
     if k == 0:
         return Solution([], [], 0.0, True, 0.0, "empty")
@@ -69,15 +94,15 @@ def solve_tasks(problem: TaskProblem, *, mode: str = "default", seed: int = 0,
     if mode == "paper":
         from olp_ga.paper import paper_ga
 
-        r = paper_ga(problem, seed, paper)
+        r = paper_ga(problem, seed, paper, watch=hook)
         return Solution(r.order.tolist(), r.reversed.tolist(), order_cost(problem, r.order, r.reversed), False,
-                        time.perf_counter() - t0, "paper-ga", r.best, r.mean, r.generations)
+                        time.perf_counter() - t0, "paper-ga", r.best, r.mean, r.generations, r.stopped)
     if mode == "sa":
         from olp_ga.anneal import anneal
 
-        r = anneal(problem, seed, anneal_settings)
+        r = anneal(problem, seed, anneal_settings, watch=hook)
         return Solution(r.order, r.reversed, r.cost, False, time.perf_counter() - t0, "sa", r.best, r.current,
-                        r.chains)
+                        r.chains, r.stopped)
     if mode not in ("default", "exact"):
         raise ValueError(f"unknown mode {mode!r}; expected one of {', '.join(MODES)}")
     from olp_ga.exact import held_karp_tour, ilp_tour
@@ -95,19 +120,21 @@ def solve_tasks(problem: TaskProblem, *, mode: str = "default", seed: int = 0,
     if mode == "default":
         from olp_ga.memetic import memetic_tour
 
-        m = memetic_tour(nm, seed, **(memetic_options or {}))
+        m = memetic_tour(nm, seed, **(memetic_options or {}), watch=hook)
         tour, best, mean, gens, method = m.tour, m.best, m.mean, m.generations, "memetic-ga"
-    if nm.n <= exact_max_nodes or mode == "exact":
-        t_ilp, c_ilp, proven = ilp_tour(nm, time_limit_s=exact_time_s)
+    ilp_s = exact_time_s if deadline is None else min(exact_time_s, deadline - time.perf_counter())
+    if (nm.n <= exact_max_nodes or mode == "exact") and (ilp_s > 0 or tour is None):
+        t_ilp, c_ilp, proven = ilp_tour(nm, time_limit_s=max(ilp_s, 0.1))
         if proven:
             optimal = True
             if tour is None or c_ilp < order_cost(problem, *tasks_from_tour(nm, tour)) - 1e-9:
                 tour = t_ilp
             method = method + "+ilp" if method != "ilp" else "ilp"
         elif mode == "exact":
-            raise TimeoutError(f"the exact solver did not prove an optimum within {exact_time_s} s")
+            raise TimeoutError(f"the exact solver did not prove an optimum within {ilp_s:g} s")
     order, rev = tasks_from_tour(nm, tour)
     c = order_cost(problem, order, rev)
     if not best:
         best, mean = [c], [c]
-    return Solution(order, rev, c, optimal, time.perf_counter() - t0, method, best, mean, gens)
+    return Solution(order, rev, c, optimal, time.perf_counter() - t0, method, best, mean, gens,
+                    timed_out and not optimal)

@@ -81,3 +81,119 @@ def test_a_folder_is_not_a_csv(tmp_path):
     res = olp("sequence", tmp_path)
     assert res.exit_code == 2
     assert one_error_line(res).endswith(": is a folder, expected a CSV file")
+
+
+# ------------------------------------------------------------------ issue 13
+@pytest.mark.parametrize("cell, message", [
+    ("1e308", "number '1e308' in column 'y' is out of range: at most 10,000,000 (mm or degrees) in magnitude"),
+    ("99999999999999999999999", "number '99999999999999999999999' in column 'y' is out of range"),
+    ("١٥", "expected a number in column 'y', found '١٥'"),
+    ("１836", "expected a number in column 'y', found '１836'"),
+    ("1_000", "expected a number in column 'y', found '1_000'"),
+    ("nan", "expected a finite number in column 'y'"),
+])
+@pytest.mark.parametrize("mode", ["default", "paper"])
+def test_numbers_that_are_not_ascii_or_overflow_are_refused_at_their_cell(tmp_path, cell, message, mode):
+    # 1e308 was exit 1: "ValueError: 3 is not in list" (paper mode: "cannot convert float NaN to integer")
+    f = tmp_path / "p.csv"
+    f.write_text(f"x,y\n0,0\n1,{cell}\n0,1\n2,2\n", encoding="utf-8")
+    res = olp("sequence", f, "--mode", mode)
+    assert res.exit_code == 2
+    err = one_error_line(res)
+    assert err.startswith(f"error: {f}:3:2: ") and message in err, err
+
+
+def test_more_rows_than_the_limit_are_refused(tmp_path, monkeypatch):
+    import olp_ga.csvinput as csvinput
+
+    monkeypatch.setattr(csvinput, "MAX_TASKS", 3)
+    f = tmp_path / "p.csv"
+    f.write_text("x,y\n0,0\n1,0\n0,1\n2,2\n")
+    res = olp("sequence", f)
+    assert res.exit_code == 2
+    assert one_error_line(res) == (f"error: {f}:5: more than 3 rows: at most that many tasks are accepted "
+                                   "(docs/limits.md)")
+
+
+def test_a_fifo_is_not_read(tmp_path):
+    import os
+
+    fifo = tmp_path / "p.csv"
+    os.mkfifo(fifo)
+    res = olp("sequence", fifo)
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {fifo}: not a regular file (a FIFO (named pipe)): expected a CSV file"
+
+
+def test_out_naming_a_file_is_refused_before_the_search(points, tmp_path):
+    afile = tmp_path / "afile.txt"
+    afile.write_text("keep me")
+    res = olp("sequence", points, "--out", afile)  # was exit 1, FileExistsError, after the search
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {afile}: --out: is a file, expected a folder (for convergence.png)"
+    assert afile.read_text() == "keep me"
+    res = olp("sequence", points, "--out", afile / "sub")
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {afile / 'sub'}: --out: {afile} is a file, so the folder cannot be created"
+
+
+def test_out_in_a_folder_the_system_refuses_is_one_line(points, tmp_path, monkeypatch):
+    res = olp("sequence", points, "--out", "/sys/olp-out")  # sysfs refuses new folders, even to root
+    assert res.exit_code == 2
+    assert one_error_line(res).startswith("error: /sys/olp-out: --out: ")
+    import os
+    from pathlib import Path
+
+    def refuse(self, *a, **k):  # a read-only folder (root passes os.access, so refuse at mkdir)
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(Path, "mkdir", refuse)
+    monkeypatch.setattr(os, "access", lambda *a, **k: True)
+    out = tmp_path / "ro" / "conv"
+    res = olp("sequence", points, "--out", out)  # was exit 1, PermissionError
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {out}: --out: cannot write convergence.png: Permission denied"
+
+
+def random_points(tmp_path, n: int, seed: int = 5):
+    import numpy as np
+
+    p = np.random.default_rng(seed).uniform(0, 10_000, (n, 2))
+    f = tmp_path / f"p{n}.csv"
+    f.write_text("x,y\n" + "\n".join(f"{a:.3f},{b:.3f}" for a, b in p) + "\n")
+    return f
+
+
+@pytest.mark.parametrize("mode", ["default", "paper", "sa"])
+def test_a_time_limit_returns_the_best_order_found_by_then(tmp_path, mode):
+    import json
+    import time
+
+    f = random_points(tmp_path, 400)
+    t0 = time.perf_counter()
+    res = olp("sequence", f, "--mode", mode, "--time-limit", "0.3", "--json")
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert sorted(out["order"]) == list(range(400))
+    assert out["stopped_by_time_limit"] is True
+    assert out["seconds"] < 5 and time.perf_counter() - t0 < 30
+    text = olp("sequence", f, "--mode", mode, "--time-limit", "0.3")
+    assert "(stopped at the time limit of 0.3 s: the best order found by then)" in " ".join(text.stdout.split())
+
+
+def test_without_a_time_limit_the_order_is_the_same_as_with_a_limit_never_reached(tmp_path):
+    import json
+
+    f = random_points(tmp_path, 40)
+    plain = json.loads(olp("sequence", f, "--seed", "4", "--json").stdout)
+    limited = json.loads(olp("sequence", f, "--seed", "4", "--json", "--time-limit", "3600").stdout)
+    assert limited.pop("stopped_by_time_limit") is False
+    assert "stopped_by_time_limit" not in plain
+    plain.pop("seconds"), limited.pop("seconds")
+    assert plain == limited
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan"])
+def test_a_time_limit_that_is_not_positive_is_a_usage_error(points, value):
+    res = olp("sequence", points, "--time-limit", value)
+    assert res.exit_code == 2 and "--time-limit" in res.output and "Traceback" not in res.output
