@@ -16,9 +16,14 @@
   group 1 in degrees (FANUC convention: J3 against the horizontal), group 2 in mm for the
   linear gantry axes and degrees for the rotary one (units checked too); the writer
   passes the gantry's limits narrowed to the cell's travel (``cell.gantry``);
-- **motion instructions**: ``J``/``L``/``C`` moves carry a speed in the units of their
-  kind (``%`` for J, ``mm/sec`` or ``WELD_SPEED`` for L and C) and a termination
-  ``FINE`` or ``CNT0``..``CNT100``;
+- **motion instructions**: a motion line's position is ``P[n]`` or ``PR[n]`` with n >= 1;
+  ``J``/``L``/``C`` moves carry a speed in the units of their kind (``%`` for J, 1..100;
+  ``mm/sec`` or ``WELD_SPEED`` for L and C, above 0) and a termination ``FINE`` or
+  ``CNT0``..``CNT100``;
+- **other instructions**: one the controller knows (:mod:`olp_fanuc.instructions`);
+  ``FROBNICATE 7`` is refused at load (ASBN-092);
+- **CONFIG turn numbers** of Cartesian positions within the reach of J1, J4 and J6
+  (turn t holds (-180 + 360 t, 180 + 360 t] deg; MOTN-018 otherwise);
 - **welding**: every ``Arc Start`` closed by an ``Arc End`` (a warning otherwise).
 
 Each problem is a :class:`LsProblem` with the file line (and column) it concerns.
@@ -31,6 +36,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from olp_core.errors import ProgramFileError
+from olp_fanuc.instructions import instruction_problem
 from olp_fanuc.ls_format import POSITION_REF
 
 if TYPE_CHECKING:
@@ -41,9 +47,11 @@ GROUP_ROLE = {1: "the arm", 2: "the gantry axes"}
 """What each motion group of an olp robot model drives."""
 
 NAME_RULE = re.compile(r"^[A-Z][A-Z0-9_]*$")
-_MOTION = re.compile(r"^(?P<kind>[JLC])\s+(?P<target>P\[\d+(?::[^\]]*)?\]|PR\[\d+(?::[^\]]*)?\])(?P<rest>.*)$")
-_TARGET = re.compile(r"^\s*(?:P|PR)\[\d+(?::[^\]]*)?\](?P<rest>.*)$")
-_SPEED_TERM = re.compile(r"^\s+(?P<speed>(?:\d+(?:\.\d+)?|R\[\d+\])(?P<unit>%|mm/sec|cm/min|inch/min|deg/sec|sec|msec)"
+_MOTION = re.compile(r"^(?P<kind>[JLC])\s+(?P<target>P\[[0-9]+(?::[^\]]*)?\]|PR\[[0-9]+(?::[^\]]*)?\])(?P<rest>.*)$")
+_TARGET = re.compile(r"^\s*(?:P|PR)\[[0-9]+(?::[^\]]*)?\](?P<rest>.*)$")
+_ANY_TARGET = re.compile(r"^[JLCAS]\s+(?P<reg>PR|P)\[(?P<num>[^\]:]*)(?::[^\]]*)?\]")
+_SPEED_TERM = re.compile(r"^\s+(?P<speed>(?:(?P<value>[0-9]+(?:\.[0-9]+)?)|R\[[0-9]+\])"
+                         r"(?P<unit>%|mm/sec|cm/min|inch/min|deg/sec|sec|msec)"
                          r"|WELD_SPEED)\s+(?P<term>FINE|CNT\s*(?P<cnt>\d+)|CNT\s*R\[\d+\])(?=\s|$)")
 _SPEED_UNITS = {"J": {"%", "sec", "msec"}, "L": {"mm/sec", "cm/min", "inch/min", "deg/sec", "sec", "msec", None},
                 "C": {"mm/sec", "cm/min", "inch/min", "deg/sec", "sec", "msec", None}}
@@ -61,7 +69,42 @@ def motion_problem(kind: str, rest: str) -> str | None:
         return f"a {kind} move takes its speed as {want}, not {m.group('speed')!r}"
     if m.group("cnt") is not None and not 0 <= int(m.group("cnt")) <= 100:
         return f"CNT{m.group('cnt')}: the termination CNT takes 0..100"
+    value = m.group("value")
+    if value is not None:
+        v = float(value)
+        if unit == "%" and not 1 <= v <= 100:
+            return f"joint speed {value}%: a J move takes 1..100%"
+        if unit != "%" and not v > 0:
+            return f"speed {value}{unit}: a move's speed must be above 0"
     return None
+
+
+def target_problem(text: str) -> str | None:
+    """Why the position after the motion letter of a motion line (``J P[-1] ...``) is not
+    ``P[n]`` or ``PR[n]`` with n >= 1, or ``None`` when it is (``P[0]`` is left to the
+    check of positions /POS defines)."""
+    m = _ANY_TARGET.match(text)
+    if m is None:
+        found = text[2:].split(maxsplit=1)[0] if len(text) > 2 and text[2:].split() else "nothing"
+        return f"expected the position P[n] or PR[n] after {text[0]!r}, found {found[:40]!r}"
+    reg, num = m.group("reg"), m.group("num")
+    if not re.fullmatch(r"[0-9]+|R\[[0-9]+\]", num) or (reg == "PR" and num.isdigit() and int(num) < 1):
+        return f"{reg}[{num[:20]}]: position numbers are whole numbers from 1 (or R[n])"
+    return None
+
+
+def turn_problems(config, lower: list[float], upper: list[float], names: list[str]) -> list[str]:
+    """Why a CONFIG's turn numbers of J1, J4, J6 cannot be reached within the joints'
+    limits (deg): turn t holds the angles in (-180 + 360 t, 180 + 360 t] (digest §2.2);
+    the controller refuses an unreachable one (MOTN-018)."""
+    out = []
+    for t, lo, hi, name in zip(config.turns, lower, upper, names):
+        if not (-180 + 360 * t < hi and 180 + 360 * t >= lo):
+            out.append(f"CONFIG turn {t} of {name} needs {name} in ({-180 + 360 * t}, {180 + 360 * t}] deg, outside "
+                       f"its limits [{lo:g}, {hi:g}]")
+    return out
+
+
 DEFAULT_MAX_NAME_LENGTH = 36
 
 
@@ -133,7 +176,12 @@ def check_program(parsed: "ParsedLs", robot: "RobotModel | None" = None, *,
         n = parsed.mn_line[idx]
         pieces = [line.text, *line.continuations]
         mm = _MOTION.match(line.text)
-        if mm:
+        target = target_problem(line.text) if line.is_motion else None
+        if target:
+            out.append(LsProblem("error", "motion", f"line {idx + 1}: {target}", n))
+        elif not line.is_motion and (why := instruction_problem(line.text)):
+            out.append(LsProblem("error", "instruction", f"line {idx + 1}: {why}", n))
+        elif mm:
             kind, k, rest = mm.group("kind"), 0, mm.group("rest")
             if kind == "C":  # C P[via] ; the continuation holds P[end] <speed> <termination>
                 end = _TARGET.match(line.continuations[0]) if line.continuations else None
@@ -150,11 +198,17 @@ def check_program(parsed: "ParsedLs", robot: "RobotModel | None" = None, *,
                     out.append(LsProblem("error", "undefined-position",
                                          f"line {idx + 1} uses P[{num}], which /POS does not define", n + k,
                                          parsed.column_of(n + k, m.group(0))))
-            for m in re.finditer(r"\b(UFRAME_NUM|UTOOL_NUM)\s*=\s*(\d+)", piece):
-                v = int(m.group(2))
+            for m in re.finditer(r"\b(UFRAME_NUM|UTOOL_NUM)\s*=\s*([^\s;]*)", piece):
                 lo, hi = (0, 9) if m.group(1) == "UFRAME_NUM" else (1, 10)
-                if not lo <= v <= hi:
-                    out.append(LsProblem("error", "frame", f"{m.group(1)}={v} is out of range {lo}..{hi}", n + k))
+                value = m.group(2)
+                if re.fullmatch(r"R\[[0-9]+\]", value):
+                    continue
+                if not re.fullmatch(r"[0-9]+", value):
+                    out.append(LsProblem("error", "frame", f"{m.group(1)}={value[:20]!r}: expected a frame number "
+                                         f"{lo}..{hi} or R[n]", n + k))
+                elif not lo <= int(value) <= hi:
+                    out.append(LsProblem("error", "frame", f"{m.group(1)}={int(value)} is out of range {lo}..{hi}",
+                                         n + k))
             if re.search(r"\bArc Start\b", piece):
                 arc_open = idx + 1
             if re.search(r"\bArc End\b", piece):
@@ -197,6 +251,11 @@ def check_program(parsed: "ParsedLs", robot: "RobotModel | None" = None, *,
                     out.append(LsProblem("error", "joint-form", f"P[{p.number}] GP{g.group} holds "
                                          f"{GROUP_ROLE[g.group]} of {robot.name}: joint values expected, "
                                          "not X, Y, Z, W, P, R", line))
+                elif g.config is not None and len(idx) == 6:
+                    turned = [idx[0], idx[3], idx[5]]
+                    for why in turn_problems(g.config, [lower[j] for j in turned], [upper[j] for j in turned],
+                                             [f"J{j - idx[0] + 1}" for j in turned]):
+                        out.append(LsProblem("error", "config", f"P[{p.number}]: {why} on {robot.name}", line))
                 continue
             if len(g.joints) != len(idx):
                 out.append(LsProblem("error", "joint-count", f"P[{p.number}] GP{g.group} has {len(g.joints)} joint "

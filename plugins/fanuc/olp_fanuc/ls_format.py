@@ -75,7 +75,7 @@ class FanucConfig(BaseModel):
     @classmethod
     def from_text(cls, text: str) -> "FanucConfig":
         """Parse ``N U T, 0, 0, 0`` (also the compact ``N U T,0,0,-1``); ValueError if malformed."""
-        m = re.fullmatch(r"\s*([FN])\s+([UD])\s+([TB])\s*,\s*(-?\d+)\s*,\s*(-?\d+)\s*,\s*(-?\d+)\s*", text)
+        m = re.fullmatch(r"\s*([FN])\s+([UD])\s+([TB])\s*,\s*(-?[0-9]+)\s*,\s*(-?[0-9]+)\s*,\s*(-?[0-9]+)\s*", text)
         if not m:
             raise ValueError(f"CONFIG {text!r} is not of the form 'N U T, 0, 0, 0'")
         return cls(flip=m.group(1) == "F", up=m.group(2) == "U", top=m.group(3) == "T",

@@ -17,13 +17,14 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from olp_core.errors import ProgramFileError
+from olp_core.limits import MAX_COORDINATE, MAX_LS_BYTES, magnitude_problem, regular_file_bytes
 from olp_fanuc.ls_format import FanucConfig, GroupPosition, LsAttributes, LsLine, LsPosition, LsProgram
 
 _SECTIONS = ("/ATTR", "/APPL", "/MN", "/POS", "/END")
 MAX_LINE_LENGTH = 1024
 """Longest line accepted: program lines are short (a teach pendant shows about 40
 characters; comments and /ATTR values stay far below this)."""
-_NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_NUM = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
 _ATTR = re.compile(r"^\s*([A-Z_]+)\s*=\s*(.*?)\s*;\s*$")
 _TCD_ITEM = re.compile(r"^\s*(?:TCD:)?\s*([A-Z_]+)\s*=\s*(-?\d+)\s*([,;])\s*$")
 _DATE = re.compile(r"^DATE\s+(\d\d-\d\d-\d\d)\s+TIME\s+(\d\d:\d\d:\d\d)$")
@@ -32,6 +33,11 @@ _MN_CONT = re.compile(r"^\s+:(.*)$")
 _P_HEAD = re.compile(r'^P\[(\d+)(?::"?([^"\]]*)"?)?\]\s*\{\s*$')
 _GP = re.compile(r"^\s*GP(\d+)\s*:\s*$")
 _UFUT = re.compile(r"^\s*UF\s*:\s*(\d+)\s*,\s*UT\s*:\s*(\d+)\s*,\s*(?:(?:CONFIG|KONFIG)\s*:\s*'([^']*)'\s*,)?\s*$")
+_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f]")
+"""Control characters other than TAB (line ends are split off before the check)."""
+MAX_TURN = 8
+"""Largest turn number accepted in a CONFIG (8 turns = 2,880°; the M-6iB's J6 spans
+±360°, turns -1..1; :func:`olp_fanuc.checks.turn_problems` narrows it to a model's reach)."""
 _VALUE = re.compile(r"([A-Z]\d?)\s*=\s*(" + _NUM + r")\s*(mm|deg)")
 
 
@@ -46,6 +52,14 @@ class _Reader:
             if len(line) > MAX_LINE_LENGTH:
                 raise ProgramFileError(f"line is {len(line):,} characters long: expected at most {MAX_LINE_LENGTH} "
                                        "(is this an .LS program?)", path=self.path, line=n, column=MAX_LINE_LENGTH + 1)
+            if not line.isascii():
+                k = next(i for i, ch in enumerate(line) if ord(ch) > 127)
+                raise ProgramFileError(f"character {line[k]!r} is not ASCII: .LS files are ASCII text", path=self.path,
+                                       line=n, column=k + 1)
+            bad = _CONTROL.search(line)
+            if bad is not None:
+                raise ProgramFileError(f"control character {ord(bad.group()):#04x}: an .LS program is printable "
+                                       "ASCII text (TAB allowed)", path=self.path, line=n, column=bad.start() + 1)
 
     def error(self, message: str, line: int | None = None, column: int | None = None) -> ProgramFileError:
         return ProgramFileError(message, path=self.path, line=line if line is not None else self.i, column=column)
@@ -198,8 +212,17 @@ def _parse_mn(r: _Reader) -> tuple[list[LsLine], list[int]]:
     return out, where
 
 
+def _value(r: _Reader, m: re.Match, n: int) -> float:
+    """The number of a ``K = value unit`` match, at most ``MAX_COORDINATE`` in magnitude."""
+    v = float(m.group(2))
+    why = magnitude_problem(v, limit=MAX_COORDINATE, unit=m.group(3))
+    if why is not None:
+        raise r.error(f"{m.group(1)} = {m.group(2)[:40]} {why}", n, m.start(2) + 1)
+    return v
+
+
 def _floats(r: _Reader, line: str, n: int, names: list[str], unit: str | None) -> list[tuple[str, float, str]]:
-    items = [(m.group(1), float(m.group(2)), m.group(3), m.start()) for m in _VALUE.finditer(line)]
+    items = [(m.group(1), _value(r, m, n), m.group(3), m.start()) for m in _VALUE.finditer(line)]
     got = [it[0] for it in items]
     if got != names:
         want = ", ".join(f"{k} = value {unit or ''}".strip() for k in names)
@@ -229,6 +252,9 @@ def _parse_group(r: _Reader, gp: int) -> tuple[GroupPosition, dict[int, tuple[in
             config = FanucConfig.from_text(conf)
         except ValueError as exc:
             raise r.error(str(exc), n, _col(line, conf)) from None
+        if any(abs(t) > MAX_TURN for t in config.turns):
+            raise r.error(f"CONFIG turn numbers {config.turns}: at most {MAX_TURN} turns either way are accepted "
+                          "(docs/limits.md)", n, _col(line, conf))
         l1 = r.next()
         xyz = _floats(r, l1, r.i, ["X", "Y", "Z"], "mm")
         l2 = r.next()
@@ -249,7 +275,7 @@ def _parse_group(r: _Reader, gp: int) -> tuple[GroupPosition, dict[int, tuple[in
             if k != expect:
                 raise r.error(f"expected {expect} = value, found {k}", n, mm.start() + 1)
             where[len(joints)] = (n, mm.start(2) + 1)
-            joints.append(float(mm.group(2)))
+            joints.append(_value(r, mm, n))
             units.append(mm.group(3))
         if not _VALUE.search(line):
             raise r.error("expected joint values 'J1 = value deg, ...'", n, 1)
@@ -355,14 +381,7 @@ def program_from_ls_text(text: str, path: str | Path | None = None) -> LsProgram
 def read_ls(path: str | Path) -> ParsedLs:
     """Parse an .LS file (ASCII; bytes that are not are reported with their line)."""
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise ProgramFileError("file not found", path=p) from None
-    except IsADirectoryError:
-        raise ProgramFileError("is a folder, expected an .LS file", path=p) from None
-    except OSError as exc:
-        raise ProgramFileError(f"cannot read: {exc.strerror or exc}", path=p) from None
+    data = regular_file_bytes(p, max_bytes=MAX_LS_BYTES, what="an .LS file", error=ProgramFileError)
     if data.startswith(b"\xef\xbb\xbf"):
         raise ProgramFileError("starts with a UTF-8 byte-order mark: .LS files are plain ASCII text (save without "
                                "the BOM)", path=p, line=1, column=1)
