@@ -63,13 +63,15 @@ def read_joint_table(path: str | Path, dof: int | None = None) -> JointTable:
 
     from olp_core.errors import CadFileError
 
+    from olp_core.limits import MAX_COORDINATE, MAX_TASK_CSV_BYTES, MAX_TASKS, ascii_number, regular_file_bytes
+
     p = Path(path)
+    data = regular_file_bytes(p, max_bytes=MAX_TASK_CSV_BYTES, what="a joint-configuration CSV file",
+                              error=CadFileError)
     try:
-        text = p.read_text(encoding="utf-8-sig")
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise CadFileError(f"not UTF-8 text ({exc.reason})", path=p) from None
-    except OSError as exc:
-        raise CadFileError(f"cannot read the file: {exc.strerror}", path=p) from None
     header: list[str] | None = None
     label_col: int | None = None
     joint_cols: list[int] = []
@@ -110,17 +112,19 @@ def read_joint_table(path: str | Path, dof: int | None = None) -> JointTable:
             continue
         if len(cells) != len(header):
             raise CadFileError(f"{len(cells)} values, the header has {len(header)} columns", path=p, line=lineno)
+        if len(joints) >= MAX_TASKS:
+            raise CadFileError(f"more than {MAX_TASKS:,} configurations: at most that many are accepted "
+                               "(docs/limits.md)", path=p, line=lineno)
         q = []
         for j, col in enumerate(joint_cols):
             cell = cells[col].strip()
-            try:
-                v = float(cell)
-            except ValueError:
-                v = float("nan")
-            if v != v or v in (float("inf"), float("-inf")):
+            v = ascii_number(cell)
+            if v is None or not abs(v) <= MAX_COORDINATE:
                 column = sum(len(c) + 1 for c in cells[:col]) + 1
-                raise CadFileError(f"j{j + 1} must be a number in degrees, not {cell!r}", path=p, line=lineno,
-                                   column=column)
+                shown = cell if len(cell) <= 40 else cell[:37] + "..."
+                why = (f"a number in degrees, not {shown!r}" if v is None else
+                       f"at most {MAX_COORDINATE:,.0f} in magnitude, not {shown!r} (docs/limits.md)")
+                raise CadFileError(f"j{j + 1} must be {why}", path=p, line=lineno, column=column)
             q.append(v)
         label = cells[label_col].strip() if label_col is not None else str(len(joints) + 1)
         if not label:

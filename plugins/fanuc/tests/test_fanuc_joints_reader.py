@@ -90,3 +90,29 @@ def test_configuration_beyond_the_joint_limits_is_an_error(tmp_path, ctx_factory
     p.write_text("point,j1,j2,j3,j4,j5,j6\nA,0,0,0,0,150,0\n")
     with pytest.raises(CadFileError, match=r"pts.csv:2: point A: .*joint_5"):
         JointsCsvReader().read(p, ctx_factory(tmp_path))
+
+
+@pytest.mark.parametrize("cell, message", [
+    ("١٥", "j2 must be a number in degrees, not '١٥'"),
+    ("１0", "j2 must be a number in degrees, not '１0'"),
+    ("1_0", "j2 must be a number in degrees, not '1_0'"),
+    ("nan", "j2 must be a number in degrees, not 'nan'"),
+    ("99999999999999999999999", "j2 must be at most 10,000,000 in magnitude, not '99999999999999999999999'"),
+])
+def test_joint_values_in_ascii_digits_within_the_limit(tmp_path, cell, message):
+    # issue 13: float() took non-ASCII digits and any magnitude
+    p = tmp_path / "pts.csv"
+    p.write_text(f"point,j1,j2,j3,j4,j5,j6\nA,0,{cell},0,0,-90,0\n", encoding="utf-8")
+    with pytest.raises(CadFileError) as err:
+        read_joint_table(p, 6)
+    assert (err.value.line, err.value.column) == (2, 5)
+    assert message in err.value.message
+
+
+def test_a_fifo_is_named_and_not_opened(tmp_path):
+    import os
+
+    p = tmp_path / "pts.csv"
+    os.mkfifo(p)
+    with pytest.raises(CadFileError, match="not a regular file \\(a FIFO \\(named pipe\\)\\)"):
+        read_joint_table(p, 6)
