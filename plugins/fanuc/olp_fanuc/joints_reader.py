@@ -59,15 +59,23 @@ def read_joint_table(path: str | Path, dof: int | None = None) -> JointTable:
 
     Raises :class:`~olp_core.errors.CadFileError` with line (and column) for bad input.
     """
-    import csv
-
     from olp_core.errors import CadFileError
-
-    from olp_core.limits import MAX_COORDINATE, MAX_TASK_CSV_BYTES, MAX_TASKS, ascii_number, regular_file_bytes
+    from olp_core.limits import MAX_TASK_CSV_BYTES, regular_file_bytes
 
     p = Path(path)
     data = regular_file_bytes(p, max_bytes=MAX_TASK_CSV_BYTES, what="a joint-configuration CSV file",
                               error=CadFileError)
+    return joint_table_from_bytes(data, p, dof)
+
+
+def joint_table_from_bytes(data: bytes, path: str | Path = "<bytes>", dof: int | None = None) -> JointTable:
+    """:func:`read_joint_table` of a file's bytes (``path`` names it in errors)."""
+    import csv
+
+    from olp_core.errors import CadFileError
+    from olp_core.limits import MAX_COORDINATE, MAX_TASKS, ascii_number
+
+    p = path
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

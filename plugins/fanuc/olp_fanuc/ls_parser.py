@@ -381,7 +381,11 @@ def program_from_ls_text(text: str, path: str | Path | None = None) -> LsProgram
 def read_ls(path: str | Path) -> ParsedLs:
     """Parse an .LS file (ASCII; bytes that are not are reported with their line)."""
     p = Path(path)
-    data = regular_file_bytes(p, max_bytes=MAX_LS_BYTES, what="an .LS file", error=ProgramFileError)
+    return parse_ls_bytes(regular_file_bytes(p, max_bytes=MAX_LS_BYTES, what="an .LS file", error=ProgramFileError), p)
+
+
+def parse_ls_bytes(data: bytes, p: str | Path = "<bytes>") -> ParsedLs:
+    """:func:`parse_ls` of a file's bytes: ASCII, no byte-order mark (``p`` names the file)."""
     if data.startswith(b"\xef\xbb\xbf"):
         raise ProgramFileError("starts with a UTF-8 byte-order mark: .LS files are plain ASCII text (save without "
                                "the BOM)", path=p, line=1, column=1)

@@ -62,7 +62,12 @@ def read_task_csv(path: str | Path) -> TaskTable:
     Limits (docs/limits.md): at most ``MAX_TASK_CSV_BYTES`` bytes and ``MAX_TASKS``
     rows; numbers in ASCII digits, at most ``MAX_COORDINATE`` in magnitude."""
     p = Path(path)
-    raw = regular_file_bytes(p, max_bytes=MAX_TASK_CSV_BYTES, what="a CSV file")
+    return task_table_from_bytes(regular_file_bytes(p, max_bytes=MAX_TASK_CSV_BYTES, what="a CSV file"), p)
+
+
+def task_table_from_bytes(raw: bytes, path: str | Path = "<bytes>") -> TaskTable:
+    """:func:`read_task_csv` of a file's bytes (``path`` names it in errors)."""
+    p = path
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
