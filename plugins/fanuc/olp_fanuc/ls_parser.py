@@ -315,6 +315,8 @@ def _parse_pos(r: _Reader) -> tuple[list[LsPosition], dict[int, int], dict[tuple
             if not g:
                 raise r.error(f"expected 'GPn:' or '}};' in P[{num}]", k, 1)
             gp = int(g.group(1))
+            if not 1 <= gp <= 8:
+                raise r.error(f"GP{gp}: motion groups are GP1..GP8", k, 1)
             grp, where = _parse_group(r, gp)
             for j, lc in where.items():
                 joint_where[(num, gp, j)] = lc
@@ -369,7 +371,12 @@ def parse_ls(text: str, path: str | Path | None = None) -> ParsedLs:
         s = r.next()
         if s.strip():
             raise r.error("text after /END", column=1)
-    prog = LsProgram(name=name, kind=kind, attr=attr, appl=appl, lines=lines, positions=positions)
+    try:
+        prog = LsProgram(name=name, kind=kind, attr=attr, appl=appl, lines=lines, positions=positions)
+    except ValidationError as exc:  # every field is checked above; this names anything missed
+        err = exc.errors()[0]
+        raise ProgramFileError(f"invalid program: {'.'.join(map(str, err['loc']))}: {err['msg']}", path=r.path,
+                               line=1) from None
     return ParsedLs(prog, r.path, mn_where, pos_line, joint_where, attr_line, r.lines)
 
 

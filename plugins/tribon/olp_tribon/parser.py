@@ -406,13 +406,13 @@ class _Parser:
         shape = [len(g) for g in groups]
         if shape not in ([1, 2], [1, 1, 1]):
             n = sum(shape)
-            if n == 3 and shape[0] != 1:
-                raise self.error(f"expected ';' after the start point: a segment line is {_SEGMENT_FORM}",
-                                 line.number, groups[0][1][1].col)
-            if n == 3:
-                empty = next(f for f, g in zip(fields, groups) if not g)
+            empty = next((f for f, g in zip(fields, groups) if not g), None)
+            if n == 3 and empty is not None:  # e.g. a line that starts with ';'
                 raise self.error(f"expected a segment line {_SEGMENT_FORM}, got an empty field", line.number,
                                  empty.col)
+            if n == 3:  # the start field holds two or three points
+                raise self.error(f"expected ';' after the start point: a segment line is {_SEGMENT_FORM}",
+                                 line.number, groups[0][1][1].col)
             raise self.error(f"expected a segment line {_SEGMENT_FORM} with 3 points, got {n} "
                              f"point{'s' if n != 1 else ''}" + (" (write mid 0,0,0 for a straight segment)"
                                                                 if n == 2 else ""),

@@ -193,8 +193,9 @@ def vrml_scene(draw):
         s = draw(st.sampled_from([1, 2, 0.5]))
         index = " ".join(str(k) for k in range(n))
         point = ", ".join(" ".join(repr(v) for v in p) for p in pts)
-        shapes.append(f"Transform {{ translation {t[0]} {t[1]} {t[2]} scale {s} {s} {s} children [ Shape {{ geometry "
-                      f"IndexedFaceSet {{ coord Coordinate {{ point [ {point} ] }} coordIndex [ {index} -1 ] }} }} ] }}")
+        shapes.append(f"Transform {{ translation {t[0]} {t[1]} {t[2]} scale {s} {s} {s} children [ Shape {{ "
+                      f"geometry IndexedFaceSet {{ coord Coordinate {{ point [ {point} ] }} coordIndex [ {index} -1 ] "
+                      "} } ] }")
         expected.append(np.asarray(pts) * s + np.asarray(t, float))
     return "#VRML V2.0 utf8\n" + "\n".join(shapes) + "\n", expected
 
