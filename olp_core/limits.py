@@ -47,7 +47,11 @@ MAX_PASSES = 99
 """Most passes of one weld."""
 
 MAX_GEOMETRY_BYTES = 64 * 2**20
-"""Largest geometry file, bytes, and largest inflated ``.wrl.gz`` (FR65-74's VRML is 175 KB)."""
+"""Largest geometry file in a binary mesh format (STL, PLY, GLB, ...), bytes."""
+
+MAX_VRML_BYTES = 16 * 2**20
+"""Largest VRML97 text, bytes: the file, and a ``.wrl.gz`` once inflated (FR65-74's VRML
+is 175 KB; a 4 MB VRML of 40,000 triangles takes about 9 s and 220 MB to read)."""
 
 MAX_NESTING = 100
 """Deepest nesting of VRML nodes and lists."""

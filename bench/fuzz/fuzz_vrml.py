@@ -15,7 +15,7 @@ from _harness import main
 
 with atheris.instrument_imports(include=["olp_tribon", "olp_core.limits"]):
     from olp_core.errors import CadFileError
-    from olp_core.limits import MAX_GEOMETRY_BYTES, gunzip_capped
+    from olp_core.limits import MAX_VRML_BYTES, gunzip_capped
     from olp_tribon.decoding import text_from_bytes
     from olp_tribon.vrml import meshes_from_vrml_text
 
@@ -23,7 +23,7 @@ with atheris.instrument_imports(include=["olp_tribon", "olp_core.limits"]):
 def one_input(data: bytes) -> None:
     try:
         if data[:2] == b"\x1f\x8b":
-            data = gunzip_capped(data, max_bytes=MAX_GEOMETRY_BYTES, source="fuzz.wrl.gz", what="VRML",
+            data = gunzip_capped(data, max_bytes=MAX_VRML_BYTES, source="fuzz.wrl.gz", what="VRML",
                                  error=CadFileError)
         text = text_from_bytes(data, source="fuzz.wrl", expected="a VRML97 file")
         meshes_from_vrml_text(text, source="fuzz.wrl")

@@ -27,11 +27,11 @@ from olp_core.domain import Mesh
 from olp_core.errors import CadFileError
 from olp_core.limits import (
     MAX_COORDINATE,
-    MAX_GEOMETRY_BYTES,
     MAX_MESHES,
     MAX_NESTING,
     MAX_NODE_INSTANCES,
     MAX_TRIANGLES,
+    MAX_VRML_BYTES,
     gunzip_capped,
     magnitude_problem,
     regular_file_bytes,
@@ -510,13 +510,13 @@ def meshes_from_vrml_file(path: str | Path, *, unit_mm: float = 1.0, warn: Warn 
     """:func:`meshes_from_vrml_text` of a ``.wrl`` file (gzip-compressed files too), mm.
 
     The file and its inflated text are each at most
-    :data:`~olp_core.limits.MAX_GEOMETRY_BYTES` (inflated in a stream, so a small file
+    :data:`~olp_core.limits.MAX_VRML_BYTES` (inflated in a stream, so a small file
     that inflates to gigabytes is refused after reading that many bytes)."""
     source = source or str(path)
-    data = regular_file_bytes(path, max_bytes=MAX_GEOMETRY_BYTES, what="a VRML97 geometry file", error=CadFileError,
+    data = regular_file_bytes(path, max_bytes=MAX_VRML_BYTES, what="a VRML97 geometry file", error=CadFileError,
                               source=source)
     if data[:2] == b"\x1f\x8b":
-        data = gunzip_capped(data, max_bytes=MAX_GEOMETRY_BYTES, source=source, what="a VRML97 geometry file",
+        data = gunzip_capped(data, max_bytes=MAX_VRML_BYTES, source=source, what="a VRML97 geometry file",
                              error=CadFileError)
     text = text_from_bytes(data, source=source, expected="a VRML97 file")
     return meshes_from_vrml_text(text, source=source, unit_mm=unit_mm, warn=warn)

@@ -200,13 +200,13 @@ def test_a_corrupt_wrl_gz_is_bad_input_naming_the_file(tmp_path):
 
 def test_a_gzip_bomb_is_refused_after_the_inflated_limit(tmp_path):
     f = tmp_path / "bomb.wrl.gz"
-    f.write_bytes(gzip.compress(b"#VRML V2.0 utf8\n" + b" " * (65 * 2**20)))
+    f.write_bytes(gzip.compress(b"#VRML V2.0 utf8\n" + b" " * (17 * 2**20)))
     assert f.stat().st_size < 200_000
     t0 = time.perf_counter()
     with pytest.raises(CadFileError) as err:
         meshes_from_vrml_file(f)
     assert time.perf_counter() - t0 < 10
-    assert str(err.value) == (f"{f}: inflates to more than 64.0 MB: at most that is accepted for a VRML97 geometry "
+    assert str(err.value) == (f"{f}: inflates to more than 16.0 MB: at most that is accepted for a VRML97 geometry "
                               "file (docs/limits.md)")
 
 
