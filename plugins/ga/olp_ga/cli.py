@@ -18,15 +18,26 @@ def _floats(text: str | None, what: str, n: int) -> list[float] | None:
 
     if text is None:
         return None
-    try:
-        vals = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise UserInputError(f"{what}: expected numbers separated by commas, got {text!r}") from None
+    from olp_core.limits import ascii_number
+
+    vals = [ascii_number(v) for v in text.split(",") if v.strip()]
+    if any(v is None for v in vals):
+        raise UserInputError(f"{what}: expected numbers (ASCII digits) separated by commas, got {text!r}")
     if len(vals) == 1:
         vals = vals * n
     if len(vals) != n or any(not math.isfinite(v) or v <= 0 for v in vals):
         raise UserInputError(f"{what}: expected one positive finite value or {n} (one per joint), got {text!r}")
+    if any(not RATE_RANGE[0] <= v <= RATE_RANGE[1] for v in vals):
+        raise UserInputError(f"{what}: expected values from {RATE_RANGE[0]:g} to {RATE_RANGE[1]:g} (docs/limits.md), "
+                             f"got {text!r}")
     return vals
+
+
+RATE_RANGE = (1e-3, 1e6)
+"""Accepted joint speeds (deg/s) and accelerations (deg/s²) of metric time: beyond them
+travel times underflow or overflow."""
+MAX_LAMBDA = 1e6
+"""Largest weight λ of the region term: λ·Δμ² stays finite for any region values."""
 
 
 def sequence_command(
@@ -148,14 +159,17 @@ def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, 
     accels = _floats(amax, "--amax", d)
     if metric == "time" and (speeds is None or accels is None):
         raise UserInputError("metric time needs --vmax and --amax (joint speeds deg/s, accelerations deg/s²)")
-    if not math.isfinite(region_lambda) or region_lambda < 0:
-        raise UserInputError(f"--lambda {region_lambda}: expected a finite weight >= 0")
+    if not math.isfinite(region_lambda) or not 0 <= region_lambda <= MAX_LAMBDA:
+        raise UserInputError(f"--lambda {region_lambda}: expected a finite weight from 0 to {MAX_LAMBDA:g}")
     if region_lambda and table.region is None:
         raise UserInputError("--lambda needs a 'region' (or 'mu') column in the file", path=file)
     if out is not None:
         check_out_folder(out)
-    C = cost_matrix(metric, q, max_speed_deg_s=speeds, max_accel_deg_s2=accels, region_mu=table.region,
-                    weight_lambda=region_lambda)
+    with np.errstate(over="ignore", invalid="ignore"):
+        C = cost_matrix(metric, q, max_speed_deg_s=speeds, max_accel_deg_s2=accels, region_mu=table.region,
+                        weight_lambda=region_lambda)
+    if not np.isfinite(C).all() or float(np.abs(C).max(initial=0.0)) * n > 1e300:
+        raise UserInputError(f"the {metric} costs between rows overflow: check the values and options", path=file)
     problem = TaskProblem.from_points(C, closed=closed, start=start)
     progress = _Progress(UNITS[metric], time_limit)
     try:

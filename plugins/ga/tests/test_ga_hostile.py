@@ -197,3 +197,22 @@ def test_without_a_time_limit_the_order_is_the_same_as_with_a_limit_never_reache
 def test_a_time_limit_that_is_not_positive_is_a_usage_error(points, value):
     res = olp("sequence", points, "--time-limit", value)
     assert res.exit_code == 2 and "--time-limit" in res.output and "Traceback" not in res.output
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--lambda", "1e308"), "error: --lambda 1e+308: expected a finite weight from 0 to 1e+06"),
+    (("--metric", "time", "--vmax", "1e-300", "--amax", "100"),
+     "error: --vmax: expected values from 0.001 to 1e+06 (docs/limits.md), got '1e-300'"),
+    (("--metric", "time", "--vmax", "100", "--amax", "1e308"),
+     "error: --amax: expected values from 0.001 to 1e+06 (docs/limits.md), got '1e308'"),
+    (("--metric", "time", "--vmax", "١٥", "--amax", "100"),
+     "error: --vmax: expected numbers (ASCII digits) separated by commas, got '١٥'"),
+])
+def test_options_whose_costs_would_overflow_are_refused(tmp_path, args, message):
+    # found going further than issue 13: --lambda 1e308 was exit 1 ("ValueError: 4 is not in list") after
+    # NumPy overflow warnings; --vmax 1e308 gave every move a time of 0 s
+    f = tmp_path / "r.csv"
+    f.write_text("j1,j2,region\n0,0,1\n10000000,10000000,2\n5,5,3\n9,9,1\n")
+    res = olp("sequence", f, *args)
+    assert res.exit_code == 2
+    assert one_error_line(res) == message
