@@ -264,3 +264,17 @@ def test_a_garbage_stl_is_not_an_stl_and_a_valid_binary_stl_loads(tmp_path):
     geometry = block_geometry_from_file(tmp_path / "ok.stl")
     assert [len(m.faces) for m in geometry.meshes] == [1]
     assert geometry.bounds_mm() == ((0.0, 0.0, 0.0), (100.0, 100.0, 0.0))
+
+
+def test_olp_run_names_the_file_and_line_of_a_huge_coordinate(tmp_path):
+    # was: ten NumPy RuntimeWarnings with source paths, then exit 1 naming no file or line
+    wld(tmp_path, "1836,-25,314", "1e308,-25,314", "big.wld")
+    job = tmp_path / "j.yaml"
+    job.write_text("name: big\nseed: 1\ncell:\n  robots:\n    - {name: R1, model: fanuc_m6ib}\nstages:\n"
+                   "  - {stage: read, use: tribon, input: big.wld}\n  - {stage: classify, use: simple-geometry}\n"
+                   "  - {stage: sequence, use: as-read}\n")
+    res = olp("run", job, "--out", tmp_path / "out")
+    assert res.exit_code == 2
+    err = one_error(res)
+    assert "big.wld:8:3: number '1e308' is out of range: at most 10,000,000 mm in magnitude" in err, err
+    assert "RuntimeWarning" not in res.output and not (tmp_path / "out").exists()
