@@ -51,7 +51,7 @@ MAX_GEOMETRY_BYTES = 64 * 2**20
 
 MAX_VRML_BYTES = 16 * 2**20
 """Largest VRML97 text, bytes: the file, and a ``.wrl.gz`` once inflated (FR65-74's VRML
-is 175 KB; a 4 MB VRML of 40,000 triangles takes about 9 s and 220 MB to read)."""
+is 175 KB; a 4 MB VRML of 40,000 triangles takes about 3 s and 190 MB to read)."""
 
 MAX_NESTING = 100
 """Deepest nesting of VRML nodes and lists."""
