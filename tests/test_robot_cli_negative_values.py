@@ -33,7 +33,8 @@ def test_ik_takes_a_leading_negative_value_as_typed():
 def test_a_word_in_place_of_the_values_is_still_a_one_line_error():
     res = olp("robot", "fk", "fanuc_m6ib", "-x")
     assert res.exit_code == 2
-    assert res.stderr.strip() == "error: joint values: '-x' is not a number (expected comma-separated numbers)"
+    assert res.stderr.strip() == ("error: joint values: '-x' is not a number (expected comma-separated numbers in "
+                                  "ASCII digits)")
 
 
 def test_the_help_shows_negative_values():
@@ -41,3 +42,17 @@ def test_the_help_shows_negative_values():
         res = olp("robot", cmd, "--help")
         assert res.exit_code == 0
         assert f"Negative values as typed: olp robot {cmd} fanuc_m6ib -" in res.stdout
+
+
+def test_values_that_are_not_ascii_digits_or_are_huge_are_refused():
+    # found going further than issue 13: `١٥` was taken as 15, 1e308 gave a pose and a 300-digit warning
+    res = olp("robot", "fk", "fanuc_m6ib", "١٥,0,0,0,0,0")
+    assert res.exit_code == 2
+    assert res.stderr.strip() == ("error: joint values: '١٥' is not a number (expected comma-separated numbers in "
+                                  "ASCII digits)")
+    res = olp("robot", "ik", "fanuc_m6ib", "800,0,300,1e308,0,0")
+    assert res.exit_code == 2
+    assert res.stderr.strip() == ("error: pose x,y,z,w,p,r: '1e308' is out of range: at most 10,000,000 (mm or "
+                                  "degrees) in magnitude is accepted (docs/limits.md)")
+    res = olp("robot", "fk", "fanuc_m6ib", "nan,0,0,0,0,0")
+    assert res.exit_code == 2 and res.stderr.strip() == "error: joint values: 'nan' is not a finite number"

@@ -8,7 +8,6 @@ Joint values and poses at this surface are in the model's controller convention
 from __future__ import annotations
 
 import json
-import math
 import sys
 from typing import Optional
 
@@ -29,34 +28,33 @@ def _fail(message: str, code: int = 2) -> None:
 
 
 def _numbers(text: str, what: str, count: int | None = None) -> list[float]:
-    """The finite numbers of a comma- (or semicolon-) separated list; an empty entry, a
-    word, NaN or infinity is a :class:`UserInputError` naming it."""
+    """The numbers of a comma- (or semicolon-) separated list; an empty entry, a word,
+    digits that are not ASCII, NaN, infinity or a magnitude above
+    :data:`~olp_core.limits.MAX_COORDINATE` is a :class:`UserInputError` naming it."""
     parts = [p.strip() for p in text.replace(";", ",").split(",")]
     if parts and parts[-1] == "":
         parts.pop()  # a trailing comma
     if parts == [""]:
         parts = []
+    from olp_core.limits import MAX_COORDINATE, ascii_number
+
     values = []
     for i, p in enumerate(parts, start=1):
         if p == "":
             raise UserInputError(f"{what}: value {i} is empty (expected comma-separated numbers)")
-        if not _is_float(p):
-            raise UserInputError(f"{what}: {p!r} is not a number (expected comma-separated numbers)")
-        v = float(p)
-        if not math.isfinite(v):
-            raise UserInputError(f"{what}: {p!r} is not a finite number")
+        v = ascii_number(p)
+        if v is None:
+            if p.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+                raise UserInputError(f"{what}: {p!r} is not a finite number")
+            raise UserInputError(f"{what}: {p[:40]!r} is not a number (expected comma-separated numbers in ASCII "
+                                 "digits)")
+        if not abs(v) <= MAX_COORDINATE:
+            raise UserInputError(f"{what}: {p[:40]!r} is out of range: at most {MAX_COORDINATE:,.0f} (mm or degrees) "
+                                 "in magnitude is accepted (docs/limits.md)")
         values.append(v)
     if count is not None and len(values) != count:
         raise UserInputError(f"{what}: expected {count} comma-separated numbers, got {len(values)}")
     return values
-
-
-def _is_float(s: str) -> bool:
-    try:
-        float(s)
-        return True
-    except ValueError:
-        return False
 
 
 def _model(name: str):
