@@ -28,6 +28,7 @@ def fr65_run(tmp_path_factory):
     return out, json.loads(res.stdout)
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     out, summary = fr65_run
     assert summary["job"] == "fr65"
@@ -35,10 +36,10 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(summary["seams"]["by_class"].values()) == 138
     assert set(summary["seams"]["by_class"]) == {"horizontal_line", "horizontal_curve", "vertical_line",
                                                  "scallop", "hole"}
-    assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "check", "write", "link",
-                                                        "scene"]
+    assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "plan", "check", "write",
+                                                        "link", "scene"]
     assert (out / "summary.json").is_file()
-    for stage in ("read", "classify", "sequence", "check", "write", "link", "scene"):
+    for stage in ("read", "classify", "sequence", "plan", "check", "write", "link", "scene"):
         assert (out / "artifacts" / f"{stage}.json").is_file()
     pgms = [p for p in summary["programs"] if p.endswith(".pgm")]
     assert len(pgms) == 3  # one program triple per robot
@@ -47,6 +48,7 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(r["seams"] for r in summary["robots"]) == 138
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets(fr65_run):
     out, summary = fr65_run
     for r in summary["robots"]:
@@ -64,6 +66,7 @@ def test_fr65_every_teaching_point_is_checked_and_every_program_ran_over_sockets
         assert abs(t["cad_deviation_mm"] - t["injected_mm"]) < 0.5
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
     from pxr import Usd
 
@@ -76,6 +79,7 @@ def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
     assert stage.GetEndTimeCode() >= samples - 1 - 1e-9
 
 
+@pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_second_run_is_byte_identical(fr65_run, tmp_path):
     out, summary = fr65_run
     # the programs do not depend on the check, link or scene stages: a shorter job writes the same bytes
@@ -178,7 +182,7 @@ def test_a_hostile_block_name_cannot_escape_the_output_folder(tmp_path):
     job.write_text(
         "name: evil\ncell:\n  robots: [{name: R1, model: dsme_gantry_robot}]\nstages:\n"
         "  - {stage: read, use: tribon, input: evil.wld}\n  - {stage: classify, use: simple-geometry}\n"
-        "  - {stage: sequence, use: as-read}\n  - {stage: write, use: dsme}\n")
+        "  - {stage: sequence, use: as-read}\n  - {stage: plan, use: standard}\n  - {stage: write, use: dsme}\n")
     out = d / "out" / "evil"
     res = olp("run", job, "--out", out, "--json")
     assert res.exit_code == 0, res.output

@@ -16,12 +16,13 @@ from olp_core.runner import run_job
 from olp_fanuc.checks import check_program
 from olp_fanuc.ls_parser import read_ls
 from olp_fanuc.ls_writer import ls_text
-from olp_core.kinematics.poses import pose_from_xyzwpr
+from olp_core.geometry.rotations import pose_from_xyzwpr
 from olp_core.kinematics.solver import RobotSolver
 from olp_fanuc.robot_models import fanuc_m6ib, fanuc_m6ib_gantry
 from olp_fanuc.writer import controller_limits
 
 REPO = Path(__file__).resolve().parents[3]
+pytestmark = pytest.mark.slow  # every test here runs a whole job (spot21, fr65_fanuc)
 TABLE_II_L1 = 182.097  # Σ_i Σ_j |Δθ| of Table II's order, hand-summed from the paper's values
 TABLE_II_L2 = 99.092  # Σ_i ||ΔΘ|| of the same order
 
