@@ -82,6 +82,9 @@ def load_artifact(path: Path, model: type[BaseModel], *, shown_as: str | Path | 
         obj = pydantic_core.from_json(data, allow_inf_nan=False)
     except ValueError as exc:
         msg, line, col = _json_position(str(exc))
+        constant = _non_finite_constant_at(data, line, col)
+        if constant is not None:
+            msg = f"{constant} is not a finite number (olp saves only finite numbers)"
         raise SavedArtifactError(f"not valid JSON: {msg}", path=shown, line=line, column=col) from None
     where = _first_non_finite(obj)
     if where is not None:
@@ -99,6 +102,21 @@ def _json_position(message: str) -> tuple[str, int | None, int | None]:
     if not m:
         return message, None, None
     return message[:m.start()], int(m[1]), int(m[2])
+
+
+def _non_finite_constant_at(data: bytes, line: int | None, col: int | None) -> str | None:
+    """``NaN``, ``Infinity`` or ``-Infinity`` when the JSON text has one at ``line``:``col``
+    (1-based, where the JSON parser stopped), else ``None``."""
+    if line is None or col is None:
+        return None
+    lines = data.split(b"\n", line)
+    if len(lines) < line:
+        return None
+    rest = lines[line - 1][max(col - 2, 0):]
+    for word in (b"-Infinity", b"Infinity", b"NaN"):
+        if word in rest[:len(word) + 1]:
+            return word.decode()
+    return None
 
 
 def _first_non_finite(obj: Any, where: str = "") -> str | None:

@@ -176,8 +176,10 @@ def test_a_number_that_is_not_finite_in_an_artifact_is_refused_with_its_place(to
     if literal == "1e999":
         assert line == (f"error: {out}/artifacts/classify.json: seams[1].points[0].position[2]: "
                         "expected a finite number")
-    else:
-        assert line.startswith(f"error: {out}/artifacts/classify.json:") and "not valid JSON" in line
+    else:  # issue 13: NaN/inf in classify.json was exit 0 and 'nan' in the .rule
+        lineno = next(k for k, text_line in enumerate(p.read_text().splitlines(), 1) if literal in text_line)
+        assert line.startswith(f"error: {out}/artifacts/classify.json:{lineno}:"), line
+        assert line.endswith(f": not valid JSON: {literal} is not a finite number (olp saves only finite numbers)")
 
 
 def test_a_finite_number_a_model_forbids_names_the_key(toy_plugins, toy_job, out):
