@@ -324,3 +324,16 @@ def test_a_gantry_span_given_backwards_is_named(toy_plugins, toy_job):
     res = invoke(toy_plugins, "validate", toy_job)
     assert res.exit_code == 2
     assert "span_x_mm [9500.0, 0.0]: expected [min, max]" in one_error_line(res)
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_an_unknown_gantry_model_is_refused_at_its_line(toy_plugins, toy_job, tmp_path, command):
+    # issue 13: 'gantry.model' was accepted and never read
+    toy_job.write_text(toy_job.read_text().replace(
+        "cell:\n", "cell:\n  gantry:\n    span_x_mm: [0, 9500]\n    model: frobnicator\n"))
+    args = ["--out", tmp_path / "out"] if command == "run" else []
+    res = invoke(toy_plugins, command, toy_job, *args)
+    assert res.exit_code == 2
+    line = toy_job.read_text().splitlines().index("    model: frobnicator") + 1
+    assert f"{toy_job}:{line}: cell.gantry.model: unknown key" in one_error_line(res)
+    assert not (tmp_path / "out").exists()

@@ -1,5 +1,6 @@
 """olp_core.limits: the stream inflater with a cap, the regular-file reader and the
-ASCII-number parser (property tests with hypothesis, and the cases of issue 13)."""
+ASCII-number parser: the cases of issue 13 (the property tests are in
+test_core_limits_properties.py)."""
 
 from __future__ import annotations
 
@@ -7,49 +8,13 @@ import gzip
 import os
 
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from olp_core.errors import UserInputError
 from olp_core.limits import ascii_number, check_regular_file, gunzip_capped, magnitude_problem, regular_file_bytes
 
-SETTINGS = settings(max_examples=int(os.environ.get("OLP_HYPOTHESIS_EXAMPLES", "100")), deadline=None)
-
-
-@SETTINGS
-@given(st.lists(st.binary(max_size=3000), min_size=1, max_size=3))
-def test_gzip_members_inflate_to_their_data(parts):
-    data = b"".join(gzip.compress(p) for p in parts)
-    assert gunzip_capped(data, max_bytes=10_000, source="g.gz", what="x") == b"".join(parts)
-
-
-@SETTINGS
-@given(st.binary(min_size=1, max_size=3000), st.data())
-def test_corrupt_gzip_raises_only_user_input_errors(payload, data):
-    raw = bytearray(gzip.compress(payload))
-    k = data.draw(st.integers(0, len(raw) - 1))
-    raw[k] ^= data.draw(st.integers(1, 255))
-    cut = data.draw(st.integers(0, len(raw)))
-    try:
-        out = gunzip_capped(bytes(raw[:cut]), max_bytes=10_000, source="g.gz", what="x")
-    except UserInputError as exc:
-        assert str(exc).startswith("g.gz: ")
-        return
-    assert len(out) <= 10_000
-
-
 def test_inflating_past_the_cap_stops_there():
     with pytest.raises(UserInputError, match="inflates to more than 1,000 bytes"):
         gunzip_capped(gzip.compress(b"\0" * 10**7), max_bytes=1000, source="g.gz", what="x")
-
-
-@SETTINGS
-@given(st.text(max_size=12))
-def test_ascii_number_takes_only_ascii_decimal_notation(text):
-    v = ascii_number(text)
-    if v is not None:
-        assert text.strip().isascii() and float(text) == v
-        assert "_" not in text and text.strip().lower().lstrip("+-") not in ("nan", "inf", "infinity")
 
 
 @pytest.mark.parametrize("text, value", [("12", 12.0), ("-1.5", -1.5), (".5", 0.5), ("3e-2", 0.03), (" 7 ", 7.0),

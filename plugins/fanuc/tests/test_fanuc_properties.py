@@ -8,15 +8,19 @@ from __future__ import annotations
 
 import os
 
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+import pytest
 
-from olp_core.errors import CadFileError, ProgramFileError
-from olp_fanuc.checks import check_program
-from olp_fanuc.joints_reader import read_joint_table
-from olp_fanuc.ls_format import FanucConfig, GroupPosition, LsAttributes, LsLine, LsPosition, LsProgram
-from olp_fanuc.ls_parser import parse_ls, read_ls
-from olp_fanuc.ls_writer import ls_text
+pytest.importorskip("hypothesis")
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from olp_core.errors import CadFileError, ProgramFileError  # noqa: E402
+from olp_fanuc.checks import check_program  # noqa: E402
+from olp_fanuc.joints_reader import read_joint_table  # noqa: E402
+from olp_fanuc.ls_format import FanucConfig, GroupPosition, LsAttributes, LsLine, LsPosition, LsProgram  # noqa: E402
+from olp_fanuc.ls_parser import parse_ls, read_ls  # noqa: E402
+from olp_fanuc.ls_writer import ls_text  # noqa: E402
 
 SETTINGS = settings(max_examples=int(os.environ.get("OLP_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

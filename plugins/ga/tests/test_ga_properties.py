@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import os
 
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+import pytest
 
-from olp_core.errors import UserInputError
-from olp_ga.csvinput import read_task_csv
+pytest.importorskip("hypothesis")
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from olp_core.errors import UserInputError  # noqa: E402
+from olp_ga.csvinput import read_task_csv  # noqa: E402
 
 SETTINGS = settings(max_examples=int(os.environ.get("OLP_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -8,13 +8,17 @@ import math
 import os
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+import pytest
 
-from olp_core.errors import CadFileError
-from olp_tribon.reader import TribonReader, block_from_text
-from olp_tribon.records import KEYWORDS
-from olp_tribon.vrml import meshes_from_vrml_file, meshes_from_vrml_text
+pytest.importorskip("hypothesis")
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from olp_core.errors import CadFileError  # noqa: E402
+from olp_tribon.reader import TribonReader, block_from_text  # noqa: E402
+from olp_tribon.records import KEYWORDS  # noqa: E402
+from olp_tribon.vrml import meshes_from_vrml_file, meshes_from_vrml_text  # noqa: E402
 
 SETTINGS = settings(max_examples=int(os.environ.get("OLP_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
