@@ -202,13 +202,13 @@ def load_job(path: str | Path) -> LoadedJob:
 
     Raises :class:`JobFileError` naming the file, the line and the key path.
     """
+    from olp_core.limits import MAX_JOB_BYTES, regular_file_bytes
+
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise JobFileError("job file not found", path=path) from None
-    except OSError as exc:
-        raise JobFileError(f"cannot read job file: {exc.strerror}", path=path) from None
+    if not path.exists() and not path.is_symlink():
+        raise JobFileError("job file not found", path=path)
+    # a folder, a FIFO or a device (/dev/zero) is named and never opened; a huge file is refused unread
+    raw = regular_file_bytes(path, max_bytes=MAX_JOB_BYTES, what="a job file (YAML)", error=JobFileError)
     try:
         text = raw.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as exc:

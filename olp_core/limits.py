@@ -75,6 +75,13 @@ MAX_TASKS = 5_000
 MAX_LS_BYTES = 16 * 2**20
 """Largest FANUC .LS file, bytes."""
 
+MAX_JOB_BYTES = 4 * 2**20
+"""Largest job file, bytes (the bundled jobs are under 4 KB)."""
+
+MAX_PROGRAM_FILE_BYTES = 16 * 2**20
+"""Largest controller program file olp reads back (a DSME ``.job``, ``.pgm``, ``.rpy``,
+``.rule``), bytes; the fr65 job program of one robot is 49 KB."""
+
 MiB = 2**20
 
 _ASCII_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")

@@ -73,7 +73,11 @@ def read_marker(folder: Path, *, shown: str | Path | None = None) -> OutputMarke
         raise OutputFolderError("expected the marker file olp writes, found something else; "
                                 "this is not an olp output folder", path=where)
     try:
-        data = json.loads(p.read_bytes()[:1 << 22].decode("utf-8"))
+        with open(p, "rb") as fh:
+            raw = fh.read((1 << 22) + 1)
+        if len(raw) > 1 << 22:
+            raise ValueError("larger than the 4 MiB a marker may have")
+        data = json.loads(raw.decode("utf-8"))
     except (OSError, ValueError) as exc:
         raise OutputFolderError(f"not an olp output marker ({exc})", path=where) from None
     fmt = data.get("olp_output") if isinstance(data, dict) else None

@@ -8,6 +8,7 @@ failures. Uses the toy plugins of ``conftest.py`` so each case runs in milliseco
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import pytest
@@ -337,3 +338,25 @@ def test_an_unknown_gantry_model_is_refused_at_its_line(toy_plugins, toy_job, tm
     line = toy_job.read_text().splitlines().index("    model: frobnicator") + 1
     assert f"{toy_job}:{line}: cell.gantry.model: unknown key" in one_error_line(res)
     assert not (tmp_path / "out").exists()
+
+
+def test_a_job_that_is_a_device_a_fifo_or_huge_is_named_and_never_read(toy_plugins, tmp_path):
+    # found after issue 13: `olp validate /dev/zero` and a FIFO as the job never returned
+    # (/dev/zero was read until memory ran out)
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    huge = tmp_path / "huge.yaml"
+    with open(huge, "wb") as fh:
+        fh.truncate(5 << 20)
+    for command in ("validate", "run"):
+        for job, message in (("/dev/zero", "not a regular file (a character device): expected a job file (YAML)"),
+                             (fifo, "not a regular file (a FIFO (named pipe)): expected a job file (YAML)"),
+                             (huge, "file is 5.0 MB: at most 4.0 MB accepted for a job file (YAML) "
+                                    "(docs/limits.md)"),
+                             (tmp_path, "is a folder, expected a job file (YAML)"),
+                             (tmp_path / "nope.yaml", "job file not found")):
+            t0 = time.monotonic()
+            res = invoke(toy_plugins, command, job)
+            assert time.monotonic() - t0 < 5
+            assert res.exit_code == 2, res.output
+            assert one_error_line(res) == f"error: {job}: {message}"

@@ -95,6 +95,8 @@ def test_an_olp_output_holding_a_file_olp_did_not_write_is_refused_and_kept(toy_
     ('{"job": "toyjob"}', "no 'olp_output' format number"),
     ('{"olp_output": 1, "job": "toyjob", "stages": {"write": {"use": "toy", "files": ["../../etc/x"]}}}',
      "a path outside the folder"),
+    # read in full before (a marker of gigabytes); now at most 4 MiB are read
+    ('{"olp_output": 1, "job": "' + "x" * (5 << 20) + '"}', "larger than the 4 MiB a marker may have"),
 ])
 def test_a_marker_olp_did_not_write_in_this_format_is_refused(toy_plugins, toy_job, tmp_path, marker, expected):
     out = tmp_path / "o"

@@ -133,6 +133,11 @@ def _world_from_options(block: Path | None, placement: Any, deviation: str | Non
     return block_world_from_json(block_json(_block_artifact(block), placement, dev))
 
 
+BLOCK_ARTIFACT_MAX_BYTES = 64 << 20
+"""Largest block artifact ``--block`` reads, bytes (fr65's read.json is about 0.4 MB; the
+block transfer it becomes is bounded to 16 MiB by the emulator)."""
+
+
 def _block_artifact(path: Path) -> Any:
     """The :class:`~olp_core.domain.Block` saved in ``path`` (a run's ``artifacts/read.json``);
     a file that cannot be read or is no block artifact is a :class:`UserInputError`."""
@@ -141,10 +146,11 @@ def _block_artifact(path: Path) -> Any:
     from olp_core.domain import Block
     from olp_core.errors import UserInputError
 
+    from olp_core.limits import regular_file_bytes
+
+    data = regular_file_bytes(path, max_bytes=BLOCK_ARTIFACT_MAX_BYTES, what="a block artifact (artifacts/read.json)")
     try:
-        return Block.model_validate_json(path.read_bytes())
-    except OSError as exc:
-        raise UserInputError(f"cannot read: {exc.strerror}", path=path) from None
+        return Block.model_validate_json(data)
     except ValidationError as exc:
         raise UserInputError(f"not a block artifact: {exc.errors()[0]['msg']}", path=path) from None
 
@@ -198,8 +204,8 @@ def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, 
     conditions; a bare ``<name>.pgm`` with its ``.rpy`` and ``.rule`` goes to ``robot``
     (``R1`` when not given).
     """
-    from olp_core.errors import ProgramFileError, UserInputError
-    from olp_dsme_controller.program_files import program_from_texts, read_job_program
+    from olp_core.errors import UserInputError
+    from olp_dsme_controller.program_files import program_file_bytes, program_from_texts, read_job_program
     from olp_dsme_controller.standard import standard_program_texts
 
     if not folder.is_dir():
@@ -218,14 +224,9 @@ def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, 
         parts = {}
         for ext in ("pgm", "rpy", "rule"):
             p = folder / f"{name}.{ext}"
-            try:
-                parts[ext] = p.read_bytes()
-            except FileNotFoundError:
-                raise UserInputError(f"{name}.pgm has no {name}.{ext} beside it", path=p) from None
-            except IsADirectoryError:
-                raise ProgramFileError("is a folder, not a program file", path=p) from None
-            except OSError as exc:
-                raise ProgramFileError(f"cannot read: {exc.strerror or exc}", path=p) from None
+            if not p.exists() and not p.is_symlink():
+                raise UserInputError(f"{name}.pgm has no {name}.{ext} beside it", path=p)
+            parts[ext] = program_file_bytes(p)
         program_from_texts(name, parts, folder=folder)  # refuse a bad program here, naming its file and line
         out.append((robot or "R1", name, parts))
     if not out:

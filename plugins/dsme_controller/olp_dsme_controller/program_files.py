@@ -13,16 +13,21 @@ from olp_dsme_controller.job import JobProgram, parse_job
 from olp_dsme_controller.standard import StandardProgram, parse_pgm, parse_rpy, parse_rule, standard_program_texts
 
 
+def program_file_bytes(path: Path) -> bytes:
+    """The bytes of the program file ``path``: a regular file of at most
+    :data:`~olp_core.limits.MAX_PROGRAM_FILE_BYTES` (a folder, FIFO or device is named, never opened)."""
+    from olp_core.limits import MAX_PROGRAM_FILE_BYTES, regular_file_bytes
+
+    if Path(path).is_dir():
+        raise ProgramFileError("is a folder, not a program file", path=path)
+    return regular_file_bytes(path, max_bytes=MAX_PROGRAM_FILE_BYTES, what="a DSME program file",
+                              error=ProgramFileError)
+
+
 def read_text(path: Path) -> str:
     """The UTF-8 text of the file ``path``."""
     try:
-        return path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ProgramFileError("file not found", path=path) from None
-    except IsADirectoryError:
-        raise ProgramFileError("is a folder, not a program file", path=path) from None
-    except OSError as e:
-        raise ProgramFileError(f"cannot read: {e.strerror or e}", path=path) from None
+        return program_file_bytes(path).decode("utf-8")
     except UnicodeDecodeError as e:
         raise ProgramFileError(f"not UTF-8 text (byte {e.start})", path=path) from None
 

@@ -133,4 +133,35 @@ def test_program_dir_that_is_missing_or_a_file_and_a_block_that_is_a_folder(tmp_
     (tmp_path / "blk").mkdir()
     res = CliRunner().invoke(build_app(), ["controller", "send", "dsme", str(folder), "--embedded",
                                            "--block", str(tmp_path / "blk")])
-    assert one_error_line(res) == f"error: {tmp_path / 'blk'}: cannot read: Is a directory"
+    assert one_error_line(res) == (f"error: {tmp_path / 'blk'}: is a folder, expected a block artifact "
+                                   "(artifacts/read.json)")
+
+
+def test_a_program_file_that_is_a_fifo_is_named_and_never_opened(tmp_path):
+    # found after issue 13: a FIFO among the program files made `send` wait forever
+    import os
+
+    folder = write_standard(tmp_path / "progs", PGM)
+    (folder / "ARC.rpy").unlink()
+    os.mkfifo(folder / "ARC.rpy")
+    assert one_error_line(send(folder)) == (f"error: {folder / 'ARC.rpy'}: not a regular file (a FIFO (named "
+                                            "pipe)): expected a DSME program file")
+    jobs = tmp_path / "jobs"
+    jobs.mkdir()
+    os.mkfifo(jobs / "A.job")
+    assert one_error_line(send(jobs)) == (f"error: {jobs / 'A.job'}: not a regular file (a FIFO (named pipe)): "
+                                          "expected a DSME program file")
+
+
+def test_a_block_artifact_that_is_a_device_or_huge_is_refused_unread(tmp_path):
+    folder = write_standard(tmp_path / "progs", PGM)
+    huge = tmp_path / "read.json"
+    with open(huge, "wb") as fh:
+        fh.truncate(100 << 20)
+    for block, message in (("/dev/zero", "not a regular file (a character device): expected a block artifact "
+                                         "(artifacts/read.json)"),
+                           (huge, "file is 100.0 MB: at most 64.0 MB accepted for a block artifact "
+                                  "(artifacts/read.json) (docs/limits.md)")):
+        res = CliRunner().invoke(build_app(), ["controller", "send", "dsme", str(folder), "--embedded",
+                                               "--block", str(block)])
+        assert one_error_line(res) == f"error: {block}: {message}"
