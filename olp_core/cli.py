@@ -6,8 +6,10 @@ Tracebacks only with ``--debug``.
 
 from __future__ import annotations
 
+import errno
 import functools
 import json
+import os
 import sys
 from contextlib import contextmanager
 from pathlib import Path
@@ -39,6 +41,19 @@ def _stderr(message: str) -> None:
     print(message, file=sys.stderr)
 
 
+_WRITE_FULL = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG}
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so Python's flush at exit does not fail (and print) again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # no real stdout (a test runner's buffer)
+        pass
+
+
 @contextmanager
 def user_errors(session: Session) -> Iterator[None]:
     """Turn an :class:`OlpError` into one line on stderr and its exit code."""
@@ -51,6 +66,23 @@ def user_errors(session: Session) -> Iterator[None]:
             raise
         _stderr(f"error: {exc}")
         raise typer.Exit(exc.exit_code) from None
+    except BrokenPipeError:
+        # the reader of our output went away (`olp inspect --json F | head -1`): stop quietly,
+        # as a shell tool killed by SIGPIPE does (exit 128 + 13)
+        _silence_stdout()
+        raise typer.Exit(141) from None
+    except OSError as exc:
+        if session.debug:
+            raise
+        if exc.errno not in _WRITE_FULL:
+            _stderr(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
+            raise typer.Exit(1) from None
+        # a report printed to a full disk (`olp inspect --json F > /mnt/full/x.json`): the
+        # environment, not olp, stopped it
+        where = f" ({exc.filename})" if exc.filename else " (standard output)"
+        _silence_stdout()
+        _stderr(f"error: cannot write{where}: {exc.strerror or exc}")
+        raise typer.Exit(2) from None
     except Exception as exc:  # noqa: BLE001 - an internal failure, shown without traceback
         if session.debug:
             raise

@@ -360,3 +360,46 @@ def test_a_job_that_is_a_device_a_fifo_or_huge_is_named_and_never_read(toy_plugi
             assert time.monotonic() - t0 < 5
             assert res.exit_code == 2, res.output
             assert one_error_line(res) == f"error: {job}: {message}"
+
+
+def test_a_report_printed_to_a_full_disk_is_one_line_exit_2():
+    # found after issue 13: `olp schema > /dev/full` was 'internal error: OSError', exit 1
+    import subprocess
+    import sys
+
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([sys.executable, "-c", "from olp_core.cli import main; main()", "schema"], stdout=full,
+                           stderr=subprocess.PIPE, text=True, timeout=60)
+    assert p.returncode == 2
+    assert p.stderr.splitlines() == ["error: cannot write (standard output): No space left on device"]
+
+
+def test_a_closed_pipe_and_a_full_disk_inside_a_command(toy_plugins, tmp_path):
+    import errno
+
+    from olp_core.cli import Session, user_errors
+
+    session = Session(lambda: toy_plugins)
+    with pytest.raises(typer.Exit) as e:
+        with user_errors(session):
+            raise BrokenPipeError(errno.EPIPE, "Broken pipe")
+    assert e.value.exit_code == 141  # quiet, as a tool killed by SIGPIPE (`olp inspect --json F | head -1`)
+    with pytest.raises(typer.Exit) as e:
+        with user_errors(session):
+            raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "x.png"))
+    assert e.value.exit_code == 2
+    with pytest.raises(typer.Exit) as e:
+        with user_errors(session):
+            raise OSError(errno.EIO, "Input/output error")
+    assert e.value.exit_code == 1  # anything else from the OS is still an internal failure
+
+
+def test_a_closed_pipe_ends_olp_quietly():
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-c", "import sys; from olp_core.cli import main; "
+                          "sys.argv[0] = 'olp'; main()", "schema"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # the reader is gone before olp writes
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 141 and err == b""

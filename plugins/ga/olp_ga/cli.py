@@ -94,10 +94,18 @@ def write_convergence(out: Path, sol, title: str, unit: str) -> None:
     from olp_core.errors import UserInputError
     from olp_ga.pictures import convergence_png
 
+    made = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
         convergence_png(out / "convergence.png", sol.best, sol.mean, title=title, unit=unit)
     except OSError as exc:
+        # no half-written picture (a full disk left an empty convergence.png), nor a folder made for it
+        (out / "convergence.png").unlink(missing_ok=True)
+        if made:
+            try:
+                out.rmdir()
+            except OSError:
+                pass
         raise UserInputError(f"--out: cannot write convergence.png: {exc.strerror or exc}", path=out) from None
 
 

@@ -155,6 +155,28 @@ def test_out_in_a_folder_the_system_refuses_is_one_line(points, tmp_path, monkey
     assert one_error_line(res) == f"error: {out}: --out: cannot write convergence.png: Permission denied"
 
 
+def test_a_full_disk_leaves_no_half_written_picture(points, tmp_path, monkeypatch):
+    # found after issue 13: --out on a full disk left an empty convergence.png (and its folder)
+    from pathlib import Path
+
+    import olp_ga.pictures
+
+    def full(path, *a, **k):
+        Path(path).write_bytes(b"")  # savefig opens the file, then the disk is full
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(olp_ga.pictures, "convergence_png", full)
+    out = tmp_path / "conv"
+    res = olp("sequence", points, "--out", out)
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {out}: --out: cannot write convergence.png: No space left on device"
+    assert not out.exists()
+    out.mkdir()
+    (out / "mine.txt").write_text("kept")
+    assert olp("sequence", points, "--out", out).exit_code == 2
+    assert sorted(q.name for q in out.iterdir()) == ["mine.txt"]  # a folder the user made stays
+
+
 def random_points(tmp_path, n: int, seed: int = 5):
     import numpy as np
 
