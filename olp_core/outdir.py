@@ -249,8 +249,11 @@ def _make_temp(real: Path, shown: str) -> Path:
         real.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{_stem(real)}.tmp-{_host()}-{os.getpid()}-", dir=real.parent))
     except OSError as exc:
-        raise OutputFolderError(f"cannot create the output folder: {exc.strerror or exc} "
-                                f"({exc.filename or real.parent})", path=shown) from None
+        where = os.fsdecode(exc.filename) if isinstance(exc.filename, (str, bytes)) else str(real.parent)
+        if Path(where).name.startswith(f".{_stem(real)}.tmp-"):
+            where = shown  # never the temporary folder's name (issue 13): the folder the user named
+        raise OutputFolderError(f"cannot create the output folder: {exc.strerror or exc} ({where})",
+                                path=shown) from None
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private; the output is an ordinary folder

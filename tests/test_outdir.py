@@ -303,3 +303,18 @@ def test_a_signal_while_the_output_moves_into_place_waits_for_the_move(capfd):
     assert moved and exc.value.code == 143 and exc.value.signal_name == "SIGTERM"
     assert capfd.readouterr().err == "olp: SIGTERM: stopping; the output out/x was already complete\n"
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_a_temporary_folder_that_cannot_be_made_is_named_as_the_user_s_folder(toy_plugins, toy_job, tmp_path,
+                                                                             monkeypatch):
+    # found after issue 13: `olp run JOB --out /proc/x` named '/proc/.x.tmp-HOST-PID-XXXX'
+    import tempfile
+
+    def refuse(prefix="", dir=None, **k):
+        raise FileNotFoundError(2, "No such file or directory", os.path.join(dir, prefix + "abcd1234"))
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refuse)
+    out = tmp_path / "x"
+    res = invoke(toy_plugins, "run", toy_job, "--out", out)
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {out}: cannot create the output folder: No such file or directory ({out})"
