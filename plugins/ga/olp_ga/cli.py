@@ -167,6 +167,8 @@ def _run(file, metric, closed, start, mode, seed, as_json, region_lambda, vmax, 
     accels = _floats(amax, "--amax", d)
     if metric == "time" and (speeds is None or accels is None):
         raise UserInputError("metric time needs --vmax and --amax (joint speeds deg/s, accelerations deg/s²)")
+    if metric != "time" and (speeds is not None or accels is not None):  # they were silently ignored
+        raise UserInputError(f"--vmax and --amax are for --metric time; metric {metric} does not use them")
     if not math.isfinite(region_lambda) or not 0 <= region_lambda <= MAX_LAMBDA:
         raise UserInputError(f"--lambda {region_lambda}: expected a finite weight from 0 to {MAX_LAMBDA:g}")
     if region_lambda and table.region is None:

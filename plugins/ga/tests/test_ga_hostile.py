@@ -215,6 +215,14 @@ def test_without_a_time_limit_the_order_is_the_same_as_with_a_limit_never_reache
     assert plain == limited
 
 
+@pytest.mark.parametrize("metric", ["euclidean", "l1"])
+def test_joint_speeds_with_a_metric_that_does_not_use_them_are_refused(points, metric):
+    # found after issue 13: `olp sequence pts.csv --vmax 1,2` ran and ignored --vmax
+    res = olp("sequence", points, "--metric", metric, "--vmax", "100")
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: --vmax and --amax are for --metric time; metric {metric} does not use them"
+
+
 @pytest.mark.parametrize("value", ["0", "-1", "nan"])
 def test_a_time_limit_that_is_not_positive_is_a_usage_error(points, value):
     res = olp("sequence", points, "--time-limit", value)
