@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
@@ -64,7 +65,7 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
         if spec.input is not None:
             p = loaded.resolve(spec.input)
             if not p.is_file():
-                problems.append(_problem(loaded, ("stages", i, "input"), f"input file not found: {p}"))
+                problems.append(_problem(loaded, ("stages", i, "input"), _not_an_input_file(p)))
         bound.append(BoundStage(spec, i, entry, opts))
     for i, robot in enumerate(job.cell.robots):
         if robot.model not in reg.names("robot_model"):
@@ -87,3 +88,16 @@ def validate_job(loaded: LoadedJob, plugins: Plugins) -> ValidJob:
     if problems:
         raise JobValidationError(loaded.path, problems)
     return ValidJob(loaded, bound)
+
+
+def _not_an_input_file(p: "Path") -> str:
+    """Why ``p`` (not a regular file) cannot be a stage's input: missing, a folder, a FIFO, a device."""
+    from olp_core.errors import UserInputError
+    from olp_core.limits import check_regular_file
+
+    try:
+        check_regular_file(p, what="an input file")
+    except UserInputError as exc:
+        if exc.message != "file not found":
+            return f"input {p}: {exc.message}"  # was 'input file not found' for /dev/zero or a FIFO
+    return f"input file not found: {p}"

@@ -403,3 +403,19 @@ def test_a_closed_pipe_ends_olp_quietly():
     p.stdout.close()  # the reader is gone before olp writes
     _, err = p.communicate(timeout=60)
     assert p.returncode == 141 and err == b""
+
+
+def test_a_stage_input_that_is_a_device_a_fifo_or_a_folder_is_named_as_such(toy_plugins, toy_job, tmp_path):
+    # found after issue 13: each was 'input file not found' (the list's FIFO finding, for a job's input)
+    fifo = tmp_path / "pipe.toy"
+    os.mkfifo(fifo)
+    text = toy_job.read_text()
+    line = next(k for k, t in enumerate(text.splitlines(), 1) if "input: block.toy" in t)
+    for inp, message in (("/dev/zero", "not a regular file (a character device): expected an input file"),
+                         (fifo, "not a regular file (a FIFO (named pipe)): expected an input file"),
+                         (tmp_path, "is a folder, expected an input file")):
+        toy_job.write_text(text.replace("input: block.toy", f"input: {inp}"))
+        for command in ("validate", "run"):
+            res = invoke(toy_plugins, command, toy_job)
+            assert res.exit_code == 2, res.output
+            assert one_error_line(res).endswith(f"{toy_job}:{line}: stages[0].input: input {inp}: {message}")
