@@ -1,7 +1,8 @@
 """Fuzz the DSME program parsers: a ``.job`` file, or the three parts of a standard program
 (``.pgm``, ``.rpy``, ``.rule``, split at the first two NUL bytes of the input), as
 ``olp controller send dsme`` and the emulator read them; a parsed program is formatted and
-parsed again, which must give the same program.
+parsed again: after one pass through the writer (which spells numbers canonically) formatting and
+reading must change nothing.
 
 Only :class:`~olp_core.errors.ProgramFileError` is an expected outcome; anything else is a
 crash. ``python bench/fuzz/fuzz_dsme_program.py --seconds 180``.
@@ -28,8 +29,10 @@ def one_input(data: bytes) -> None:
     try:
         if data[:1] == b":" and b"\x00" not in data:
             text = data.decode("utf-8")
-            job = parse_job(text, "FUZZ.job")
-            assert parse_job(format_job(job), "FUZZ.job") == job, "a formatted .job reads back differently"
+            # the writer spells numbers canonically (0.1 mm: W=0.2222 is written W=0.2), so one pass
+            # through it normalises; after that, formatting and reading must change nothing
+            once = parse_job(format_job(parse_job(text, "FUZZ.job")), "FUZZ.job")
+            assert parse_job(format_job(once), "FUZZ.job") == once, "a formatted .job reads back differently"
             return
         pgm, _, rest = data.partition(b"\x00")
         rpy, _, rule = rest.partition(b"\x00")

@@ -91,7 +91,21 @@ def test_a_mutated_job_raises_only_program_file_errors(noise, data):
     except ProgramFileError as exc:
         assert str(exc).startswith("X.job")
         return
-    assert parse_job(format_job(job), "X.job") == job
+    once = parse_job(format_job(job), "X.job")  # numbers in the writer's spelling (0.1 mm)
+    assert parse_job(format_job(once), "X.job") == once
+
+
+def test_a_job_with_more_decimals_than_the_writer_s_is_normalised_once():
+    # found by bench/fuzz/fuzz_dsme_program.py: W=0.2222... read back as 0.2 after formatting
+    text = JOB.read_text()
+    head, cond, rest = text.partition("COND C01 ")
+    first, _, tail = rest.partition(" PASS=")
+    fields = [f if not f.startswith("W=") else "W=0." + "2" * 60 for f in first.split()]
+    job = parse_job(head + cond + " ".join(fields) + " PASS=" + tail, "X.job")
+    assert job.conditions[0].weave_mm == pytest.approx(0.2222222222222222)
+    once = parse_job(format_job(job), "X.job")
+    assert once.conditions[0].weave_mm == 0.2
+    assert format_job(parse_job(format_job(once), "X.job")) == format_job(once)
 
 
 @SETTINGS
