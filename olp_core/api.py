@@ -29,6 +29,7 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.stages",  # stage base classes, Options, reports
     "olp_core.context",  # StageContext
     "olp_core.naming",  # safe file names
+    "olp_core.limits",  # input limits and the checks that enforce them (docs/limits.md)
     "olp_core.robots",  # RobotModel
     "olp_core.sections",  # ReportSection, ReportTable: a stage's own report rows
     "olp_core.testing",  # toy plugin and inputs for a plugin's own tests

@@ -8,6 +8,7 @@ failures. Uses the toy plugins of ``conftest.py`` so each case runs in milliseco
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import pytest
@@ -324,3 +325,97 @@ def test_a_gantry_span_given_backwards_is_named(toy_plugins, toy_job):
     res = invoke(toy_plugins, "validate", toy_job)
     assert res.exit_code == 2
     assert "span_x_mm [9500.0, 0.0]: expected [min, max]" in one_error_line(res)
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_an_unknown_gantry_model_is_refused_at_its_line(toy_plugins, toy_job, tmp_path, command):
+    # issue 13: 'gantry.model' was accepted and never read
+    toy_job.write_text(toy_job.read_text().replace(
+        "cell:\n", "cell:\n  gantry:\n    span_x_mm: [0, 9500]\n    model: frobnicator\n"))
+    args = ["--out", tmp_path / "out"] if command == "run" else []
+    res = invoke(toy_plugins, command, toy_job, *args)
+    assert res.exit_code == 2
+    line = toy_job.read_text().splitlines().index("    model: frobnicator") + 1
+    assert f"{toy_job}:{line}: cell.gantry.model: unknown key" in one_error_line(res)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_job_that_is_a_device_a_fifo_or_huge_is_named_and_never_read(toy_plugins, tmp_path):
+    # found after issue 13: `olp validate /dev/zero` and a FIFO as the job never returned
+    # (/dev/zero was read until memory ran out)
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    huge = tmp_path / "huge.yaml"
+    with open(huge, "wb") as fh:
+        fh.truncate(5 << 20)
+    for command in ("validate", "run"):
+        for job, message in (("/dev/zero", "not a regular file (a character device): expected a job file (YAML)"),
+                             (fifo, "not a regular file (a FIFO (named pipe)): expected a job file (YAML)"),
+                             (huge, "file is 5.0 MB: at most 4.0 MB accepted for a job file (YAML) "
+                                    "(docs/limits.md)"),
+                             (tmp_path, "is a folder, expected a job file (YAML)"),
+                             (tmp_path / "nope.yaml", "job file not found")):
+            t0 = time.monotonic()
+            res = invoke(toy_plugins, command, job)
+            assert time.monotonic() - t0 < 5
+            assert res.exit_code == 2, res.output
+            assert one_error_line(res) == f"error: {job}: {message}"
+
+
+def test_a_report_printed_to_a_full_disk_is_one_line_exit_2():
+    # found after issue 13: `olp schema > /dev/full` was 'internal error: OSError', exit 1
+    import subprocess
+    import sys
+
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([sys.executable, "-c", "from olp_core.cli import main; main()", "schema"], stdout=full,
+                           stderr=subprocess.PIPE, text=True, timeout=60)
+    assert p.returncode == 2
+    assert p.stderr.splitlines() == ["error: cannot write (standard output): No space left on device"]
+
+
+def test_a_closed_pipe_and_a_full_disk_inside_a_command(toy_plugins, tmp_path):
+    import errno
+
+    from olp_core.cli import Session, user_errors
+
+    session = Session(lambda: toy_plugins)
+    with pytest.raises(typer.Exit) as e:
+        with user_errors(session):
+            raise BrokenPipeError(errno.EPIPE, "Broken pipe")
+    assert e.value.exit_code == 141  # quiet, as a tool killed by SIGPIPE (`olp inspect --json F | head -1`)
+    with pytest.raises(typer.Exit) as e:
+        with user_errors(session):
+            raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "x.png"))
+    assert e.value.exit_code == 2
+    with pytest.raises(typer.Exit) as e:
+        with user_errors(session):
+            raise OSError(errno.EIO, "Input/output error")
+    assert e.value.exit_code == 1  # anything else from the OS is still an internal failure
+
+
+def test_a_closed_pipe_ends_olp_quietly():
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-c", "import sys; from olp_core.cli import main; "
+                          "sys.argv[0] = 'olp'; main()", "schema"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # the reader is gone before olp writes
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 141 and err == b""
+
+
+def test_a_stage_input_that_is_a_device_a_fifo_or_a_folder_is_named_as_such(toy_plugins, toy_job, tmp_path):
+    # found after issue 13: each was 'input file not found' (the list's FIFO finding, for a job's input)
+    fifo = tmp_path / "pipe.toy"
+    os.mkfifo(fifo)
+    text = toy_job.read_text()
+    line = next(k for k, t in enumerate(text.splitlines(), 1) if "input: block.toy" in t)
+    for inp, message in (("/dev/zero", "not a regular file (a character device): expected an input file"),
+                         (fifo, "not a regular file (a FIFO (named pipe)): expected an input file"),
+                         (tmp_path, "is a folder, expected an input file")):
+        toy_job.write_text(text.replace("input: block.toy", f"input: {inp}"))
+        for command in ("validate", "run"):
+            res = invoke(toy_plugins, command, toy_job)
+            assert res.exit_code == 2, res.output
+            assert one_error_line(res).endswith(f"{toy_job}:{line}: stages[0].input: input {inp}: {message}")

@@ -95,6 +95,8 @@ def test_an_olp_output_holding_a_file_olp_did_not_write_is_refused_and_kept(toy_
     ('{"job": "toyjob"}', "no 'olp_output' format number"),
     ('{"olp_output": 1, "job": "toyjob", "stages": {"write": {"use": "toy", "files": ["../../etc/x"]}}}',
      "a path outside the folder"),
+    # read in full before (a marker of gigabytes); now at most 4 MiB are read
+    ('{"olp_output": 1, "job": "' + "x" * (5 << 20) + '"}', "larger than the 4 MiB a marker may have"),
 ])
 def test_a_marker_olp_did_not_write_in_this_format_is_refused(toy_plugins, toy_job, tmp_path, marker, expected):
     out = tmp_path / "o"
@@ -301,3 +303,18 @@ def test_a_signal_while_the_output_moves_into_place_waits_for_the_move(capfd):
     assert moved and exc.value.code == 143 and exc.value.signal_name == "SIGTERM"
     assert capfd.readouterr().err == "olp: SIGTERM: stopping; the output out/x was already complete\n"
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_a_temporary_folder_that_cannot_be_made_is_named_as_the_user_s_folder(toy_plugins, toy_job, tmp_path,
+                                                                             monkeypatch):
+    # found after issue 13: `olp run JOB --out /proc/x` named '/proc/.x.tmp-HOST-PID-XXXX'
+    import tempfile
+
+    def refuse(prefix="", dir=None, **k):
+        raise FileNotFoundError(2, "No such file or directory", os.path.join(dir, prefix + "abcd1234"))
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refuse)
+    out = tmp_path / "x"
+    res = invoke(toy_plugins, "run", toy_job, "--out", out)
+    assert res.exit_code == 2
+    assert one_error_line(res) == f"error: {out}: cannot create the output folder: No such file or directory ({out})"

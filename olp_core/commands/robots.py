@@ -8,7 +8,6 @@ Joint values and poses at this surface are in the model's controller convention
 from __future__ import annotations
 
 import json
-import math
 import sys
 from typing import Optional
 
@@ -17,40 +16,45 @@ import typer
 from olp_core.errors import OlpError, UnreachableError, UserInputError
 
 
+NEGATIVE_VALUES_AS_TYPED = {"ignore_unknown_options": True}
+"""Click settings that pass ``-15.7,12.9,…`` to the command as its argument instead of
+refusing it as an unknown option ``-1`` (the commands have no short options; ``--``
+before the values works too)."""
+
+
 def _fail(message: str, code: int = 2) -> None:
     print(f"error: {message}", file=sys.stderr)
     raise typer.Exit(code)
 
 
 def _numbers(text: str, what: str, count: int | None = None) -> list[float]:
-    """The finite numbers of a comma- (or semicolon-) separated list; an empty entry, a
-    word, NaN or infinity is a :class:`UserInputError` naming it."""
+    """The numbers of a comma- (or semicolon-) separated list; an empty entry, a word,
+    digits that are not ASCII, NaN, infinity or a magnitude above
+    :data:`~olp_core.limits.MAX_COORDINATE` is a :class:`UserInputError` naming it."""
     parts = [p.strip() for p in text.replace(";", ",").split(",")]
     if parts and parts[-1] == "":
         parts.pop()  # a trailing comma
     if parts == [""]:
         parts = []
+    from olp_core.limits import MAX_COORDINATE, ascii_number
+
     values = []
     for i, p in enumerate(parts, start=1):
         if p == "":
             raise UserInputError(f"{what}: value {i} is empty (expected comma-separated numbers)")
-        if not _is_float(p):
-            raise UserInputError(f"{what}: {p!r} is not a number (expected comma-separated numbers)")
-        v = float(p)
-        if not math.isfinite(v):
-            raise UserInputError(f"{what}: {p!r} is not a finite number")
+        v = ascii_number(p)
+        if v is None:
+            if p.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+                raise UserInputError(f"{what}: {p!r} is not a finite number")
+            raise UserInputError(f"{what}: {p[:40]!r} is not a number (expected comma-separated numbers in ASCII "
+                                 "digits)")
+        if not abs(v) <= MAX_COORDINATE:
+            raise UserInputError(f"{what}: {p[:40]!r} is out of range: at most {MAX_COORDINATE:,.0f} (mm or degrees) "
+                                 "in magnitude is accepted (docs/limits.md)")
         values.append(v)
     if count is not None and len(values) != count:
         raise UserInputError(f"{what}: expected {count} comma-separated numbers, got {len(values)}")
     return values
-
-
-def _is_float(s: str) -> bool:
-    try:
-        float(s)
-        return True
-    except ValueError:
-        return False
 
 
 def _model(name: str):
@@ -150,9 +154,11 @@ def add_commands(app: typer.Typer) -> None:
     robot = typer.Typer(help="Kinematics of one robot model (controller joint convention, mm, deg).",
                         no_args_is_help=True)
 
-    @robot.command("fk")
+    @robot.command("fk", context_settings=NEGATIVE_VALUES_AS_TYPED,
+                   epilog="Negative values as typed: olp robot fk fanuc_m6ib -15.7,12.9,-30,0,-90,0")
     def fk_cmd(name: str = typer.Argument(..., help="robot model name (see `olp robots`)"),
-               joints: str = typer.Argument(..., help="J1,...,Jn in degrees (mm for gantry axes)"),
+               joints: str = typer.Argument(..., help="J1,...,Jn in degrees (mm for gantry axes), e.g. "
+                                            "-15.7,12.9,-30,0,-90,0"),
                as_json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
         """Flange and TCP pose (x, y, z mm; w, p, r deg) in the robot's base frame."""
         try:
@@ -167,9 +173,11 @@ def add_commands(app: typer.Typer) -> None:
         for w in res.get("warnings", []):
             print(f"warning: {w}", file=sys.stderr)
 
-    @robot.command("ik")
+    @robot.command("ik", context_settings=NEGATIVE_VALUES_AS_TYPED,
+                   epilog="Negative values as typed: olp robot ik fanuc_m6ib -800,-200,300,-180,0,-15")
     def ik_cmd(name: str = typer.Argument(..., help="robot model name (see `olp robots`)"),
-               pose: str = typer.Argument(..., help="x,y,z,w,p,r of the TCP (mm, deg) in the base frame"),
+               pose: str = typer.Argument(..., help="x,y,z,w,p,r of the TCP (mm, deg) in the base frame, e.g. "
+                                          "-800,-200,300,-180,0,-15"),
                as_json: bool = typer.Option(False, "--json", help="print JSON")) -> None:
         """Every joint solution within limits for a TCP pose, nearest the home first."""
         try:
