@@ -165,7 +165,7 @@ def _insertion_delta(C, IN, OUT, j, x, y, rev, g0):
 
 
 @njit(cache=True)
-def _best_insertion(C, near, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps):
+def _best_insertion(C, near, NC, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps):
     """Cheapest edge ``e_j`` to insert the removed chain ``s .. e`` into, and its delta.
 
     ``g0`` is what removing the chain saves. Candidate edges are those next to a near
@@ -184,7 +184,7 @@ def _best_insertion(C, near, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps):
         for t in range(nk + 2):
             if t < nk:
                 v = near[u, t]
-                if v < 0 or C[u, v] >= g0 - eps:
+                if v < 0 or NC[u, t] >= g0 - eps:
                     continue
                 q = pos[cluster_of[v]]
                 if q >= s and q <= e:
@@ -213,7 +213,7 @@ def _best_insertion(C, near, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps):
 
 
 @njit(cache=True)
-def _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps):
+def _best_move(C, near, NC, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps):
     """Best improving move involving cluster ``c``.
 
     Returns ``(delta, kind, a, b, j, rev)``: kind 0 none, 1 2-opt removing ``e_a``,
@@ -240,9 +240,11 @@ def _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps):
             v = near[a, t]
             if v < 0:
                 break
-            g1 = ea - C[a, v]
-            if g1 <= eps:
+            g1 = ea - NC[a, t]
+            if g1 <= eps and not (has_z and ((side == 1 and p == 1) or (side == 0 and p == K - 1))):
                 break
+            # (the first / last task of an open path: its edge to Z costs 0, so a 2-opt
+            # giving the path a new end is tried with every near neighbour)
             q = pos[cluster_of[v]]
             if side == 0:
                 if OUT[q] != v or q == p:
@@ -303,7 +305,7 @@ def _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps):
                 g0 = C[pv, x] + C[y, nx] - C[pv, nx]
                 if g0 <= eps:
                     continue
-                d, jj, rev = _best_insertion(C, near, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps)
+                d, jj, rev = _best_insertion(C, near, NC, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps)
                 if d < best:
                     best = d
                     kind = 2
@@ -382,27 +384,53 @@ def _apply(o, fl, pos, IN, OUT, kind, a, b, j, rev, queue, inq, qh, qn, bo, bi, 
 
 
 @njit(cache=True)
-def _local_search(C, near, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps, bo, bi,
-                  bu):
-    """Apply improving moves until no active cluster has one and (open path) no end move improves."""
+def _local_search(C, near, NC, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps, bo, bi,
+                  bu, end_scan):
+    """Apply improving moves until no active cluster has one and (open path, ``end_scan``)
+    no end move improves; returns the summed cost change (metric unit, ``<= 0``).
+
+    Without ``end_scan`` (the kicks of the iterated local search) no O(K) pass is made:
+    a move that gives an open path a new first or last task activates the clusters near
+    the new ends instead, whose neighbour lists find most end moves.
+    """
     K = o.size
+    total = 0.0
     while True:
         while qn[0] > 0:
             c = queue[qh[0]]
             qh[0] = (qh[0] + 1) % K
             qn[0] -= 1
             inq[c] = False
-            d, kind, a, b, j, rev = _best_move(C, near, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps)
+            d, kind, a, b, j, rev = _best_move(C, near, NC, cluster_of, o, pos, IN, OUT, c, has_z, or_max, eps)
             if kind == 0:
                 continue
+            f1 = o[1]
+            l1 = o[K - 1]
             _apply(o, fl, pos, IN, OUT, kind, a, b, j, rev, queue, inq, qh, qn, bo, bi, bu)
+            total += d
             _push(c, queue, inq, qh, qn)
-        if not has_z:
-            return
+            if has_z and (o[1] != f1 or o[K - 1] != l1):
+                _push(o[1], queue, inq, qh, qn)
+                _push(o[K - 1], queue, inq, qh, qn)
+                _push_near(near, cluster_of, IN[1], queue, inq, qh, qn)
+                _push_near(near, cluster_of, OUT[K - 1], queue, inq, qh, qn)
+        if not has_z or not end_scan:
+            return total
         d, kind, a, b, j, rev = _end_move(C, o, IN, OUT, or_max, eps)
         if kind == 0:
-            return
+            return total
         _apply(o, fl, pos, IN, OUT, kind, a, b, j, rev, queue, inq, qh, qn, bo, bi, bu)
+        total += d
+
+
+@njit(cache=True)
+def _push_near(near, cluster_of, u, queue, inq, qh, qn):
+    """Activate the clusters of ``u``'s near endpoints."""
+    for t in range(near.shape[1]):
+        v = near[u, t]
+        if v < 0:
+            break
+        _push(cluster_of[v], queue, inq, qh, qn)
 
 
 @njit(cache=True)
@@ -478,10 +506,18 @@ def _dp_flips(C, first, last, canflip, o, fl, st0, st1, back):
 
 
 @njit(cache=True)
-def _kick(o, fl, K, seg_max, has_z, rotate_rate, bo, tq):
-    """Segment swap (or, on open paths, a rotation) in place; writes the cut clusters to ``tq``."""
+def _kick(C, near, NC, cluster_of, first, last, pos, IN, OUT, o, fl, K, seg_max, has_z, rotate_rate, near_rate, bo,
+          tq):
+    """Segment swap (or, on open paths, a rotation) of ``o`` in place.
+
+    ``IN``/``OUT`` are the entry/exit nodes of ``o`` before the kick. Writes the
+    clusters at the cuts to ``tq``; returns their number and the cost change of the
+    kick (metric unit).
+    """
     if has_z and np.random.random() < rotate_rate:
         x = np.random.randint(1, K - 1)  # new order: 0, x+1 .. K-1, 1 .. x
+        d = (C[OUT[0], IN[x + 1]] + C[OUT[K - 1], IN[1]] + C[OUT[x], IN[0]]
+             - C[OUT[0], IN[1]] - C[OUT[x], IN[x + 1]] - C[OUT[K - 1], IN[0]])
         tq[0] = o[1]
         tq[1] = o[x]
         tq[2] = o[x + 1]
@@ -495,19 +531,37 @@ def _kick(o, fl, K, seg_max, has_z, rotate_rate, bo, tq):
             n += 1
         for p in range(1, K):
             o[p] = bo[p - 1]
-        return 4
-    m = min(seg_max, (K - 1) // 2)
-    l1 = np.random.randint(1, m + 1)
-    l2 = np.random.randint(1, m + 1)
-    a = np.random.randint(0, K - l1 - l2)  # cut after a, b = a + l1, c = b + l2 <= K - 1
-    b = a + l1
-    c = b + l2
+        return 4, d
+    a = -1
+    if np.random.random() < near_rate:
+        # cut after three clusters close in space (one and two of its near neighbours'):
+        # the new edges are short, so the kicked sequence is rarely much dearer
+        nk = near.shape[1]
+        p1 = np.random.randint(0, K)
+        v2 = near[OUT[p1], np.random.randint(0, nk)]
+        v3 = near[IN[p1], np.random.randint(0, nk)]
+        p2 = pos[cluster_of[v2]] if v2 >= 0 else p1
+        p3 = pos[cluster_of[v3]] if v3 >= 0 else p1
+        if p1 != p2 and p2 != p3 and p1 != p3:
+            a = min(p1, min(p2, p3))
+            c = max(p1, max(p2, p3))
+            b = p1 + p2 + p3 - a - c
+    if a < 0:
+        m = min(seg_max, (K - 1) // 2)
+        l1 = np.random.randint(1, m + 1)
+        l2 = np.random.randint(1, m + 1)
+        a = np.random.randint(0, K - l1 - l2)  # cut after a, b = a + l1, c = b + l2 <= K - 1
+        b = a + l1
+        c = b + l2
+    c1 = (c + 1) % K
+    d = (C[OUT[a], IN[b + 1]] + C[OUT[c], IN[a + 1]] + C[OUT[b], IN[c1]]
+         - C[OUT[a], IN[a + 1]] - C[OUT[b], IN[b + 1]] - C[OUT[c], IN[c1]])
     tq[0] = o[a]
     tq[1] = o[a + 1]
     tq[2] = o[b]
     tq[3] = o[b + 1]
     tq[4] = o[c]
-    tq[5] = o[(c + 1) % K]
+    tq[5] = o[c1]
     n = 0
     for p in range(b + 1, c + 1):
         bo[n] = o[p]
@@ -517,12 +571,12 @@ def _kick(o, fl, K, seg_max, has_z, rotate_rate, bo, tq):
         n += 1
     for p in range(n):
         o[a + 1 + p] = bo[p]
-    return 6
+    return 6, d
 
 
 @njit(cache=True)
-def ils(C, near, cluster_of, first, last, canflip, has_z, o, fl, active, n_kicks, seed, or_max, seg_max,
-        rotate_rate, eps):
+def ils(C, near, NC, cluster_of, first, last, canflip, has_z, o, fl, active, n_kicks, seed, or_max, seg_max,
+        rotate_rate, near_rate, eps):
     """Local search from ``active`` clusters, then ``n_kicks`` kicks of iterated local search.
 
     Parameters
@@ -531,6 +585,8 @@ def ils(C, near, cluster_of, first, last, canflip, has_z, o, fl, active, n_kicks
         Node cost (metric unit).
     near : int64 (N, k)
         Near endpoint nodes of other clusters, ``-1`` pads.
+    NC : float64 (N, k)
+        ``C[u, near[u, t]]`` (``inf`` at the pads).
     cluster_of : int64 (N,)
     first, last : int64 (K,)
         Entry and exit node of each cluster when not flipped.
@@ -553,6 +609,9 @@ def ils(C, near, cluster_of, first, last, canflip, has_z, o, fl, active, n_kicks
         Longest segment of a segment-swap kick (clusters).
     rotate_rate : float
         Open paths: probability that a kick picks new path ends instead.
+    near_rate : float
+        Probability that a segment swap cuts after three clusters close in space
+        (a cluster and two of its near neighbours') instead of after three nearby positions.
     eps : float
         Smallest improvement taken (metric unit).
 
@@ -583,32 +642,62 @@ def ils(C, near, cluster_of, first, last, canflip, has_z, o, fl, active, n_kicks
     _state(first, last, o, fl, pos, IN, OUT)
     for c in active:
         _push(c, queue, inq, qh, qn)
-    cur = _improve(C, near, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, OUT, queue, inq, qh, qn,
+    cur = _improve(C, near, NC, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, OUT, queue, inq, qh, qn,
                    or_max, eps, bo, bi, bu, st0, st1, back)
+    # kicks: the kick and its local search change the cost by deltas summed as they are
+    # applied, so a kick costs no pass over the whole sequence's edges; the end moves'
+    # full scan and the directions DP run every max(K, 200) kicks and on the result
+    P0 = pos.copy()
+    I0 = IN.copy()
+    O0 = OUT.copy()
     o2 = o.copy()
     f2 = fl.copy()
-    for _ in range(n_kicks):
-        o2[:] = o
-        f2[:] = fl
-        nt = _kick(o2, f2, K, seg_max, has_z, rotate_rate, bo, tq)
+    polish_every = max(K, 200)
+    for it in range(n_kicks):
+        nt, dk = _kick(C, near, NC, cluster_of, first, last, P0, I0, O0, o2, f2, K, seg_max, has_z, rotate_rate,
+                       near_rate, bo, tq)
         _state(first, last, o2, f2, pos, IN, OUT)
         for t in range(nt):
             _push(tq[t], queue, inq, qh, qn)
-        c2 = _improve(C, near, cluster_of, first, last, canflip, has_z, o2, f2, pos, IN, OUT, queue, inq, qh, qn,
-                      or_max, eps, bo, bi, bu, st0, st1, back)
-        if c2 <= cur + eps:
+        d = dk + _local_search(C, near, NC, cluster_of, o2, f2, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps,
+                               bo, bi, bu, False)
+        if d <= eps:
             o[:] = o2
             fl[:] = f2
-            cur = c2
+            P0[:] = pos
+            I0[:] = IN
+            O0[:] = OUT
+            cur += d
+        else:
+            o2[:] = o
+            f2[:] = fl
+        if (it + 1) % polish_every == 0 and it + 1 < n_kicks:
+            pos[:] = P0
+            IN[:] = I0
+            OUT[:] = O0
+            cur = _improve(C, near, NC, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, OUT, queue, inq, qh,
+                           qn, or_max, eps, bo, bi, bu, st0, st1, back)
+            o2[:] = o
+            f2[:] = fl
+            P0[:] = pos
+            I0[:] = IN
+            O0[:] = OUT
+    if n_kicks > 0:
+        pos[:] = P0
+        IN[:] = I0
+        OUT[:] = O0
+        cur = _improve(C, near, NC, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, OUT, queue, inq, qh, qn,
+                       or_max, eps, bo, bi, bu, st0, st1, back)
     return cur
 
 
 @njit(cache=True)
-def _improve(C, near, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, OUT, queue, inq, qh, qn, or_max,
+def _improve(C, near, NC, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, OUT, queue, inq, qh, qn, or_max,
              eps, bo, bi, bu, st0, st1, back):
     """Local search, then the directions DP, repeated while the DP finds cheaper directions."""
     K = o.size
-    _local_search(C, near, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps, bo, bi, bu)
+    _local_search(C, near, NC, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps, bo, bi, bu,
+                  True)
     cur = _cost(C, IN, OUT)
     for _ in range(20):
         d = _dp_flips(C, first, last, canflip, o, fl, st0, st1, back)
@@ -621,8 +710,8 @@ def _improve(C, near, cluster_of, first, last, canflip, has_z, o, fl, pos, IN, O
         for p in range(K):
             if IN[p] != old_in[p]:
                 _push(o[p], queue, inq, qh, qn)
-        _local_search(C, near, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps, bo,
-                      bi, bu)
+        _local_search(C, near, NC, cluster_of, o, fl, pos, IN, OUT, queue, inq, qh, qn, has_z, or_max, eps, bo,
+                      bi, bu, True)
         cur = _cost(C, IN, OUT)
     return cur
 
@@ -644,11 +733,15 @@ class ClusterSearch:
     """
 
     def __init__(self, cl: Clusters, near_k: int = 8, or_max: int = 3, seg_max: int = 50,
-                 rotate_rate: float = 0.05) -> None:
+                 rotate_rate: float = 0.05, near_rate: float = 0.5) -> None:
         self.cl = cl
+        self.near_rate = float(near_rate)
         self.K = cl.K
         self.C = np.ascontiguousarray(cl.C, dtype=np.float64)
         self.near = np.ascontiguousarray(nearest_endpoints(cl, near_k), dtype=np.int64)
+        # the costs to the near endpoints, in a small array the pruning tests read
+        # instead of the (N, N) matrix (whose rows do not stay in the cache)
+        self.NC = np.where(self.near >= 0, np.take_along_axis(self.C, np.maximum(self.near, 0), axis=1), np.inf)
         self.canflip = cl.first != cl.last
         self.canflip[cl.pinned] = bool(self.canflip[cl.pinned]) and cl.z is None
         self.has_z = cl.z is not None
@@ -665,8 +758,9 @@ class ClusterSearch:
         o = np.array(order, np.int64)
         f = np.array(flip, np.bool_)
         act = np.arange(self.K, dtype=np.int64) if active is None else np.asarray(list(active), np.int64)
-        c = ils(self.C, self.near, self.cl.cluster_of, self.cl.first, self.cl.last, self.canflip, self.has_z, o, f,
-                act, int(kicks), int(seed), self.or_max, self.seg_max, self.rotate_rate, self.eps)
+        c = ils(self.C, self.near, self.NC, self.cl.cluster_of, self.cl.first, self.cl.last, self.canflip, self.has_z,
+                o, f,
+                act, int(kicks), int(seed), self.or_max, self.seg_max, self.rotate_rate, self.near_rate, self.eps)
         return o, f, float(c)
 
     def directions(self, order):
@@ -691,8 +785,8 @@ class ClusterSearch:
         (reversed when ``rev``); ``delta`` in the metric's unit.
         """
         o, f, pos, IN, OUT = self._arrays(order, flip)
-        d, kind, a, b, j, rev = _best_move(self.C, self.near, self.cl.cluster_of, o, pos, IN, OUT, int(cluster),
-                                           self.has_z, self.or_max, self.eps)
+        d, kind, a, b, j, rev = _best_move(self.C, self.near, self.NC, self.cl.cluster_of, o, pos, IN, OUT,
+                                           int(cluster), self.has_z, self.or_max, self.eps)
         return None if kind == 0 else (float(d), int(kind), int(a), int(b), int(j), bool(rev))
 
     def apply_move(self, order, flip, move):
@@ -711,8 +805,9 @@ class ClusterSearch:
         o = np.array(order, np.int64)
         f = np.array(flip, np.bool_)
         tq = np.empty(6, np.int64)
-        n = _seeded_kick(o, f, self.K, self.seg_max, self.has_z, self.rotate_rate, np.empty(self.K, np.int64), tq,
-                         int(seed))
+        n, _ = _seeded_kick(self.C, self.near, self.NC, self.cl.cluster_of, self.cl.first, self.cl.last, o, f, self.K,
+                            self.seg_max, self.has_z, self.rotate_rate, self.near_rate, np.empty(self.K, np.int64),
+                            tq, int(seed))
         return o, f, tq[:n].tolist()
 
     def cost(self, order, flip) -> float:
@@ -731,6 +826,12 @@ class ClusterSearch:
 
 
 @njit(cache=True)
-def _seeded_kick(o, fl, K, seg_max, has_z, rotate_rate, bo, tq, seed):
+def _seeded_kick(C, near, NC, cluster_of, first, last, o, fl, K, seg_max, has_z, rotate_rate, near_rate, bo, tq,
+                 seed):
     np.random.seed(seed)
-    return _kick(o, fl, K, seg_max, has_z, rotate_rate, bo, tq)
+    pos = np.empty(K, np.int64)
+    IN = np.empty(K, np.int64)
+    OUT = np.empty(K, np.int64)
+    _state(first, last, o, fl, pos, IN, OUT)
+    return _kick(C, near, NC, cluster_of, first, last, pos, IN, OUT, o, fl, K, seg_max, has_z, rotate_rate, near_rate,
+                 bo, tq)

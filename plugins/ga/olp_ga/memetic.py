@@ -123,9 +123,23 @@ def edge_preserving_child(D: np.ndarray, p1: np.ndarray, p2: np.ndarray, rng) ->
     return np.concatenate(out), ends_out
 
 
-def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generations: int = 200,
-                 patience: int = 50, crossover_rate: float = 0.3, near_k: int = 8, kicks: int = 100,
-                 seg_max: int = 50, rotate_rate: float = 0.05, or_max: int = 3,
+def search_settings(K: int) -> dict:
+    """Population, kicks per child and stopping rule for ``K`` clusters.
+
+    Up to 200 clusters (a robot's seams), six members of 100 kicks per child; beyond,
+    three members of ``K`` kicks (the crossover still pays: at 1,000 seams three
+    members beat one at equal kicks, +0.5 % against +1.2 % over LKH-3). At most
+    ``100·max(K, 300)`` kicks in all (bench/sequencing_scale.py measures the choice).
+    """
+    if K <= 200:
+        return {"population": 6, "kicks": 100, "patience": 10, "max_generations": 200, "max_kicks": 30_000}
+    return {"population": 3, "kicks": int(K), "patience": 10, "max_generations": 200, "max_kicks": 100 * int(K)}
+
+
+def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max_generations: int | None = None,
+                 patience: int | None = None, crossover_rate: float = 0.3, near_k: int = 8,
+                 kicks: int | None = None, max_kicks: int | None = None, seg_max: int = 50,
+                 rotate_rate: float = 0.05, near_rate: float = 0.5, or_max: int = 3,
                  initial: list[np.ndarray] | None = None, watch=None) -> MemeticResult:
     """Run the memetic GA on the node model ``nm``.
 
@@ -136,8 +150,10 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
         Seed of ``numpy.random.default_rng`` (which also seeds every compiled search).
     population : int
         Members (each a local optimum).
-    max_generations, patience : int
-        Stop after ``max_generations``, or ``patience`` generations without a new best.
+    max_generations, patience, max_kicks : int
+        Stop after ``max_generations``, or ``patience`` generations without a new best, or
+        once the children have made ``max_kicks`` kicks in all (each ``None``: from
+        :func:`search_settings`, as are ``population`` and ``kicks``).
     crossover_rate : float
         Probability that a member's child starts from a crossover with another member.
     near_k : int
@@ -149,6 +165,8 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
     rotate_rate : float
         Open paths: probability that a kick joins the old path ends and cuts at a
         random edge instead (new start and end).
+    near_rate : float
+        Probability that a segment swap cuts next to three clusters close in space.
     or_max : int
         Longest chain moved by Or-opt (1–3 seams).
     initial : list of numpy.ndarray, optional
@@ -169,7 +187,14 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
     rng = np.random.default_rng(seed)
     cl = clusters_from_node_model(nm)
     K = cl.K
-    cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate)
+    auto = search_settings(K)
+    population = auto["population"] if population is None else population
+    kicks = auto["kicks"] if kicks is None else kicks
+    patience = auto["patience"] if patience is None else patience
+    max_generations = auto["max_generations"] if max_generations is None else max_generations
+    max_kicks = auto["max_kicks"] if max_kicks is None else max_kicks
+    cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate,
+                       near_rate=near_rate)
     eps = cs.eps
     every = np.arange(K, dtype=np.int64)
 
@@ -252,7 +277,7 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
             since += 1
         best_hist.append(float(costs_a.min()))
         mean_hist.append(float(costs_a.mean()))
-        if since >= patience or stopped:
+        if since >= patience or stopped or (evals - P) * kicks >= max_kicks:
             break
     b = int(np.argmin(costs_a))
     tour = node_tour_from_clusters(cl, pop_o[b], pop_f[b])
