@@ -130,7 +130,22 @@ def nearest_endpoints(cl: Clusters, k: int) -> np.ndarray:
     kk = min(k, ends.size - 1)
     if kk <= 0:
         return near
-    idx = np.argsort(D, axis=1, kind="stable")[:, :kk]
+    idx = _first_k_stable(D, kk)
     ok = np.isfinite(np.take_along_axis(D, idx, axis=1))
     near[ends, :kk] = np.where(ok, ends[idx], -1)
     return near
+
+
+def _first_k_stable(D: np.ndarray, k: int) -> np.ndarray:
+    """``np.argsort(D, axis=1, kind="stable")[:, :k]`` (the ``k`` smallest of every row,
+    ties by column) in O(n²) instead of O(n² log n): partition, then sort the few
+    candidates at or below each row's ``k``-th value."""
+    n, m = D.shape
+    if k >= m or n * m <= 250_000:
+        return np.argsort(D, axis=1, kind="stable")[:, :k]
+    kth = np.partition(D, k - 1, axis=1)[:, k - 1:k]
+    rows, cols = np.nonzero(D <= kth)
+    order = np.lexsort((cols, D[rows, cols], rows))
+    rows, cols = rows[order], cols[order]
+    rank = np.arange(rows.size) - np.searchsorted(rows, rows, side="left")
+    return cols[rank < k].reshape(n, k)

@@ -18,7 +18,9 @@ tours from different start nodes. Each generation every member makes one child:
 
 The child replaces its parent when it is no dearer (elitist, one slot per member, so
 the population stays diverse). The run stops after ``patience`` generations without a
-new best or after ``max_generations``; there is no wall-clock limit, so the same seed
+new best, after ``max_generations``, or when the children have made ``max_kicks``
+kicks; the population size, kicks per child and these limits scale with the number
+of clusters (:func:`search_settings`). There is no wall-clock limit, so the same seed
 gives the same tour.
 
 On an open path the crossover treats links to ``Z`` as the dearest, so the children's
@@ -124,22 +126,26 @@ def edge_preserving_child(D: np.ndarray, p1: np.ndarray, p2: np.ndarray, rng) ->
 
 
 def search_settings(K: int) -> dict:
-    """Population, kicks per child and stopping rule for ``K`` clusters.
+    """Population, kicks per child, kick kind and stopping rule for ``K`` clusters.
 
-    Up to 200 clusters (a robot's seams), six members of 100 kicks per child; beyond,
-    three members of ``K`` kicks (the crossover still pays: at 1,000 seams three
-    members beat one at equal kicks, +0.5 % against +1.2 % over LKH-3). At most
-    ``100·max(K, 300)`` kicks in all (bench/sequencing_scale.py measures the choice).
+    Up to 200 clusters (a robot's seams): six members of 100 kicks per child, segment
+    swaps at nearby positions only, at most ``400·max(K, 50)`` kicks, 20 generations
+    of patience. Beyond: three members of ``K`` kicks per child (three members beat
+    one at equal kicks on 1,000 seams: +0.5 % against +1.2 % over LKH-3), half the
+    segment swaps cut next to clusters close in space (cheaper kicks), at most ``100·K``
+    kicks, 10 generations of patience. ``bench/sequencing_scale.py`` measures the choice.
     """
     if K <= 200:
-        return {"population": 6, "kicks": 100, "patience": 10, "max_generations": 200, "max_kicks": 30_000}
-    return {"population": 3, "kicks": int(K), "patience": 10, "max_generations": 200, "max_kicks": 100 * int(K)}
+        return {"population": 6, "kicks": 100, "near_rate": 0.0, "patience": 20, "max_generations": 200,
+                "max_kicks": 400 * max(int(K), 50)}
+    return {"population": 3, "kicks": int(K), "near_rate": 0.5, "patience": 10, "max_generations": 200,
+            "max_kicks": 100 * int(K)}
 
 
 def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max_generations: int | None = None,
                  patience: int | None = None, crossover_rate: float = 0.3, near_k: int = 8,
                  kicks: int | None = None, max_kicks: int | None = None, seg_max: int = 50,
-                 rotate_rate: float = 0.05, near_rate: float = 0.5, or_max: int = 3,
+                 rotate_rate: float = 0.05, near_rate: float | None = None, or_max: int = 3,
                  initial: list[np.ndarray] | None = None, watch=None) -> MemeticResult:
     """Run the memetic GA on the node model ``nm``.
 
@@ -166,7 +172,8 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max
         Open paths: probability that a kick joins the old path ends and cuts at a
         random edge instead (new start and end).
     near_rate : float
-        Probability that a segment swap cuts next to three clusters close in space.
+        Probability that a segment swap cuts next to three clusters close in space
+        (``None``: from :func:`search_settings`).
     or_max : int
         Longest chain moved by Or-opt (1–3 seams).
     initial : list of numpy.ndarray, optional
@@ -193,6 +200,7 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max
     patience = auto["patience"] if patience is None else patience
     max_generations = auto["max_generations"] if max_generations is None else max_generations
     max_kicks = auto["max_kicks"] if max_kicks is None else max_kicks
+    near_rate = auto["near_rate"] if near_rate is None else near_rate
     cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate,
                        near_rate=near_rate)
     eps = cs.eps

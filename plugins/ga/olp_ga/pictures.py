@@ -28,19 +28,21 @@ def sparkline(values, width: int = 60) -> str:
     return "".join(_BARS[min(len(_BARS) - 1, int((x - lo) / (hi - lo) * (len(_BARS) - 1) + 0.5))] for x in v)
 
 
-def _plt():
-    import matplotlib
+def _figure(size_in: tuple[float, float]):
+    """A matplotlib figure drawn by the Agg canvas (no pyplot: its import and global
+    figure registry cost more than the drawing)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=size_in, dpi=100)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def convergence_png(path: Path, best, mean, *, title: str, unit: str) -> Path:
     """Write the best/mean-per-generation chart to ``path`` (PNG)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 3.6), dpi=100)
+    fig = _figure((6.4, 3.6))
+    ax = fig.subplots()
     g = list(range(len(best)))
     ax.plot(g, best, label="best", color="tab:blue")
     if mean:
@@ -52,7 +54,6 @@ def convergence_png(path: Path, best, mean, *, title: str, unit: str) -> Path:
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
     return path
 
 
@@ -67,9 +68,11 @@ def paths_png(path: Path, robots: list[dict], zones: list[tuple[str, float, floa
         direction (start → end of each weld as welded).
     zones : list of (name, x_min_mm, x_max_mm), optional
     """
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.0, 5.0), dpi=100)
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    import matplotlib
+
+    fig = _figure((7.0, 5.0))
+    ax = fig.subplots()
+    colors = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (name, x0, x1) in enumerate(zones or []):
         ax.axvspan(x0, x1, color=colors[i % len(colors)], alpha=0.08)
         ax.text(0.5 * (x0 + x1), 1.0, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
@@ -96,5 +99,4 @@ def paths_png(path: Path, robots: list[dict], zones: list[tuple[str, float, floa
         ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
-    plt.close(fig)
     return path
