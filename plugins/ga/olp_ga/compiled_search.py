@@ -181,10 +181,14 @@ def _best_insertion(C, near, NC, cluster_of, pos, IN, OUT, s, e, g0, has_z, eps)
     brev = False
     for end in range(2):
         u = x if end == 0 else y
+        done = False  # the neighbours come cheapest first: past the first too dear, all are
         for t in range(nk + 2):
             if t < nk:
+                if done:
+                    continue
                 v = near[u, t]
                 if v < 0 or NC[u, t] >= g0 - eps:
+                    done = True
                     continue
                 q = pos[cluster_of[v]]
                 if q >= s and q <= e:
