@@ -29,12 +29,18 @@ path ends, a scan of every prefix and suffix reversal and every single cluster m
 either end (O(K)) whenever the queue runs empty. The search takes the best improving
 move of each active cluster, with a queue of active clusters ("don't-look bits").
 
-The kick of the iterated local search is a segment swap ``A B C D → A C B D`` with the
-two swapped segments at most ``seg_max`` clusters long (the double bridge, kept
-local), or on
-an open path, with probability ``rotate_rate``, a rotation that joins the old path ends
-and cuts at a random edge (new ends). A kicked sequence replaces the current one when
-it is no dearer.
+The kick of the iterated local search is a segment swap ``A B C D → A C B D``: the two
+swapped segments at most ``seg_max`` clusters long (the double bridge, kept local), or
+(with probability ``near_rate``) cut after a cluster and two of its near neighbours'
+clusters, wherever they lie in the sequence (the new edges are short); or on an open
+path, with probability ``rotate_rate``, a rotation that joins the old path ends and
+cuts at a random edge (new ends). A kicked sequence replaces the current one when it
+is no dearer. A kick makes no pass over the whole sequence's edges: its cost change is
+the kick's own delta plus those of the moves applied after it; a move that gives an
+open path a new end activates the clusters near the new ends (their neighbour lists
+find most end moves, the 2-opt from the first or last task trying every near
+neighbour since its edge to ``Z`` costs 0), and the full end-move scan and the
+directions DP run every ``max(K, 200)`` kicks and on the result.
 
 Random numbers come from numba's own generator, seeded per call, so the same seed
 gives the same result. Costs are in the metric's unit (mm, degrees or seconds).
