@@ -126,24 +126,26 @@ def edge_preserving_child(D: np.ndarray, p1: np.ndarray, p2: np.ndarray, rng) ->
 
 
 def search_settings(K: int) -> dict:
-    """Population, kicks per child, kick kind and stopping rule for ``K`` clusters.
+    """Population, crossover rate, kicks per child, kick kind and stopping rule for ``K`` clusters.
 
-    Up to 200 clusters (a robot's seams): six members of 100 kicks per child, segment
-    swaps at nearby positions only, at most ``400·max(K, 50)`` kicks, 20 generations
-    of patience. Beyond: three members of ``K`` kicks per child (three members beat
-    one at equal kicks on 1,000 seams: +0.5 % against +1.2 % over LKH-3), half the
-    segment swaps cut next to clusters close in space (cheaper kicks), at most ``100·K``
-    kicks, 10 generations of patience. ``bench/sequencing_scale.py`` measures the choice.
+    Up to 200 clusters (a robot's seams): six members, 30 % crossover, 100 kicks per
+    child, segment swaps at nearby positions only, at most ``400·max(K, 50)`` kicks, 20
+    generations of patience. Beyond: three members, every child a crossover, ``K``
+    kicks per child, half the segment swaps cut next to clusters close in space
+    (cheaper kicks), at most ``100·K`` kicks (patience 40 generations, so the budget
+    decides). On 1,000 seams three members beat one at equal kicks (+0.5 % against
+    +1.2 % over LKH-3), and crossing every child beat 30 % (seeds 0–3: +0.34 to +0.73 %
+    against +0.58 to +1.37 %). ``bench/sequencing_scale.py`` measures the choice.
     """
     if K <= 200:
-        return {"population": 6, "kicks": 100, "near_rate": 0.0, "patience": 20, "max_generations": 200,
-                "max_kicks": 400 * max(int(K), 50)}
-    return {"population": 3, "kicks": int(K), "near_rate": 0.5, "patience": 10, "max_generations": 200,
-            "max_kicks": 100 * int(K)}
+        return {"population": 6, "crossover_rate": 0.3, "kicks": 100, "near_rate": 0.0, "patience": 20,
+                "max_generations": 200, "max_kicks": 400 * max(int(K), 50)}
+    return {"population": 3, "crossover_rate": 1.0, "kicks": int(K), "near_rate": 0.5, "patience": 40,
+            "max_generations": 200, "max_kicks": 100 * int(K)}
 
 
 def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max_generations: int | None = None,
-                 patience: int | None = None, crossover_rate: float = 0.3, near_k: int = 8,
+                 patience: int | None = None, crossover_rate: float | None = None, near_k: int = 8,
                  kicks: int | None = None, max_kicks: int | None = None, seg_max: int = 50,
                  rotate_rate: float = 0.05, near_rate: float | None = None, or_max: int = 3,
                  initial: list[np.ndarray] | None = None, watch=None) -> MemeticResult:
@@ -161,7 +163,8 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max
         once the children have made ``max_kicks`` kicks in all (each ``None``: from
         :func:`search_settings`, as are ``population`` and ``kicks``).
     crossover_rate : float
-        Probability that a member's child starts from a crossover with another member.
+        Probability that a member's child starts from a crossover with another member
+        (``None``: from :func:`search_settings`).
     near_k : int
         Neighbour-list length (endpoints) of the local search.
     kicks : int
@@ -201,6 +204,7 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max
     max_generations = auto["max_generations"] if max_generations is None else max_generations
     max_kicks = auto["max_kicks"] if max_kicks is None else max_kicks
     near_rate = auto["near_rate"] if near_rate is None else near_rate
+    crossover_rate = auto["crossover_rate"] if crossover_rate is None else crossover_rate
     cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate,
                        near_rate=near_rate)
     eps = cs.eps

@@ -27,6 +27,7 @@ def test_settings_change_with_the_number_of_clusters():
     small, large = search_settings(150), search_settings(1001)
     assert small["population"] == 6 and small["kicks"] == 100 and small["max_kicks"] == 60_000
     assert large["population"] == 3 and large["kicks"] == 1001 and large["max_kicks"] == 100_100
+    assert small["crossover_rate"] == 0.3 and large["crossover_rate"] == 1.0
 
 
 def test_a_grid_of_300_points_gets_its_optimal_open_path():
