@@ -18,7 +18,9 @@ tours from different start nodes. Each generation every member makes one child:
 
 The child replaces its parent when it is no dearer (elitist, one slot per member, so
 the population stays diverse). The run stops after ``patience`` generations without a
-new best or after ``max_generations``; there is no wall-clock limit, so the same seed
+new best, after ``max_generations``, or when the children have made ``max_kicks``
+kicks; the population size, kicks per child and these limits scale with the number
+of clusters (:func:`search_settings`). There is no wall-clock limit, so the same seed
 gives the same tour.
 
 On an open path the crossover treats links to ``Z`` as the dearest, so the children's
@@ -123,9 +125,29 @@ def edge_preserving_child(D: np.ndarray, p1: np.ndarray, p2: np.ndarray, rng) ->
     return np.concatenate(out), ends_out
 
 
-def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generations: int = 200,
-                 patience: int = 50, crossover_rate: float = 0.3, near_k: int = 8, kicks: int = 100,
-                 seg_max: int = 50, rotate_rate: float = 0.05, or_max: int = 3,
+def search_settings(K: int) -> dict:
+    """Population, crossover rate, kicks per child, kick kind and stopping rule for ``K`` clusters.
+
+    Up to 200 clusters (a robot's seams): six members, 30 % crossover, 100 kicks per
+    child, segment swaps at nearby positions only, at most ``400·max(K, 50)`` kicks, 20
+    generations of patience. Beyond: three members, every child a crossover, ``K``
+    kicks per child, half the segment swaps cut next to clusters close in space
+    (cheaper kicks), at most ``100·K`` kicks (patience 40 generations, so the budget
+    decides). On 1,000 seams three members beat one at equal kicks (+0.5 % against
+    +1.2 % over LKH-3), and crossing every child beat 30 % (seeds 0–3: +0.34 to +0.73 %
+    against +0.58 to +1.37 %). ``bench/sequencing_scale.py`` measures the choice.
+    """
+    if K <= 200:
+        return {"population": 6, "crossover_rate": 0.3, "kicks": 100, "near_rate": 0.0, "patience": 20,
+                "max_generations": 200, "max_kicks": 400 * max(int(K), 50)}
+    return {"population": 3, "crossover_rate": 1.0, "kicks": int(K), "near_rate": 0.5, "patience": 40,
+            "max_generations": 200, "max_kicks": 100 * int(K)}
+
+
+def memetic_tour(nm: NodeModel, seed: int, *, population: int | None = None, max_generations: int | None = None,
+                 patience: int | None = None, crossover_rate: float | None = None, near_k: int = 8,
+                 kicks: int | None = None, max_kicks: int | None = None, seg_max: int = 50,
+                 rotate_rate: float = 0.05, near_rate: float | None = None, or_max: int = 3,
                  initial: list[np.ndarray] | None = None, watch=None) -> MemeticResult:
     """Run the memetic GA on the node model ``nm``.
 
@@ -136,10 +158,13 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
         Seed of ``numpy.random.default_rng`` (which also seeds every compiled search).
     population : int
         Members (each a local optimum).
-    max_generations, patience : int
-        Stop after ``max_generations``, or ``patience`` generations without a new best.
+    max_generations, patience, max_kicks : int
+        Stop after ``max_generations``, or ``patience`` generations without a new best, or
+        once the children have made ``max_kicks`` kicks in all (each ``None``: from
+        :func:`search_settings`, as are ``population`` and ``kicks``).
     crossover_rate : float
-        Probability that a member's child starts from a crossover with another member.
+        Probability that a member's child starts from a crossover with another member
+        (``None``: from :func:`search_settings`).
     near_k : int
         Neighbour-list length (endpoints) of the local search.
     kicks : int
@@ -149,6 +174,9 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
     rotate_rate : float
         Open paths: probability that a kick joins the old path ends and cuts at a
         random edge instead (new start and end).
+    near_rate : float
+        Probability that a segment swap cuts next to three clusters close in space
+        (``None``: from :func:`search_settings`).
     or_max : int
         Longest chain moved by Or-opt (1–3 seams).
     initial : list of numpy.ndarray, optional
@@ -169,7 +197,16 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
     rng = np.random.default_rng(seed)
     cl = clusters_from_node_model(nm)
     K = cl.K
-    cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate)
+    auto = search_settings(K)
+    population = auto["population"] if population is None else population
+    kicks = auto["kicks"] if kicks is None else kicks
+    patience = auto["patience"] if patience is None else patience
+    max_generations = auto["max_generations"] if max_generations is None else max_generations
+    max_kicks = auto["max_kicks"] if max_kicks is None else max_kicks
+    near_rate = auto["near_rate"] if near_rate is None else near_rate
+    crossover_rate = auto["crossover_rate"] if crossover_rate is None else crossover_rate
+    cs = ClusterSearch(cl, near_k=near_k, or_max=or_max, seg_max=seg_max, rotate_rate=rotate_rate,
+                       near_rate=near_rate)
     eps = cs.eps
     every = np.arange(K, dtype=np.int64)
 
@@ -252,7 +289,7 @@ def memetic_tour(nm: NodeModel, seed: int, *, population: int = 6, max_generatio
             since += 1
         best_hist.append(float(costs_a.min()))
         mean_hist.append(float(costs_a.mean()))
-        if since >= patience or stopped:
+        if since >= patience or stopped or (evals - P) * kicks >= max_kicks:
             break
     b = int(np.argmin(costs_a))
     tour = node_tour_from_clusters(cl, pop_o[b], pop_f[b])
