@@ -134,15 +134,16 @@ class CollisionProbe:
         self.world = world
         self.robot_name = robot_name
 
-    def violations_at(self, q_urdf: Sequence[float], *, tip_may_touch: bool | None = None) -> list[Any]:
+    def violations_at(self, q_urdf: Sequence[float], *, tip_may_touch: bool | None = None,
+                      sensing: bool = False) -> list[Any]:
         """:func:`clearance_issues_at` of this probe's robot at URDF values ``q_urdf``."""
-        return clearance_issues_at(self, self.robot_name, q_urdf, tip_may_touch=tip_may_touch)
+        return clearance_issues_at(self, self.robot_name, q_urdf, tip_may_touch=tip_may_touch, sensing=sensing)
 
     def path_clearance(self, q_samples_urdf: Any, contact_mask: Any = None) -> list[Any]:
         """:func:`path_clearance` of this probe's robot."""
         return path_clearance(self, self.robot_name, q_samples_urdf, contact_mask)
 
-    def issues_at(self, q_urdf: Sequence[float]) -> list[Any]:
+    def issues_at(self, q_urdf: Sequence[float], *, sensing: bool = False) -> list[Any]:
         """The violations at URDF joint values ``q_urdf`` (deg; mm for prismatic joints) as
         :class:`~olp_core.stages.PointIssue` (reason ``collision``, ``self_collision``,
         ``clearance``), touching pairs first; each has a one-line ``detail``. The torch tip
@@ -151,7 +152,7 @@ class CollisionProbe:
         from olp_core.collision.world import REASONS
         from olp_core.stages import PointIssue
 
-        found = sorted(self.violations_at(q_urdf), key=lambda v: not v.touching)
+        found = sorted(self.violations_at(q_urdf, sensing=sensing), key=lambda v: not v.touching)
         return [PointIssue(seam=None, reason=REASONS[v.kind] if v.touching else "clearance", detail=v.detail)
                 for v in found]
 
@@ -199,14 +200,15 @@ def path_clearance(world_or_probe: Any, robot: str, q_samples_urdf: Any, contact
 
 
 def clearance_issues_at(world_or_probe: Any, robot: str, q_urdf: Sequence[float], *,
-                        tip_may_touch: bool | None = None) -> list[Any]:
+                        tip_may_touch: bool | None = None, sensing: bool = False) -> list[Any]:
     """The violations (:class:`~olp_core.check.clearance_query.Violation`, sample 0) of
     ``robot`` at one configuration ``q_urdf`` (URDF, deg / mm). ``tip_may_touch``: True
     leaves the torch tip out, False checks it as any body, None (the controller's rule)
-    lets it touch while the TCP is within the world's tip tolerance of a plate."""
+    lets it touch while the TCP is within the world's tip tolerance of a plate. ``sensing``: the
+    configuration is on a touch search (the gas nozzle keeps ``gas_nozzle_sensing``)."""
     from olp_core.check.clearance_query import violations_at
 
-    return violations_at(_world_of(world_or_probe), robot, q_urdf, tip_may_touch=tip_may_touch)
+    return violations_at(_world_of(world_or_probe), robot, q_urdf, tip_may_touch=tip_may_touch, sensing=sensing)
 
 
 def collision_probe(robot_name: str, robot: "RobotModel", mount: "RobotMount | None", block: "Block | None",

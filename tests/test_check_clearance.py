@@ -162,3 +162,22 @@ def test_the_public_probe_answers_as_the_checker_world():
         violations_at(world, "R1", q[k], tip_may_touch=bool(mask[k]))
     issues = probe.issues_at(q[k])
     assert issues and {i.reason for i in issues} <= {"collision", "self_collision", "clearance"}
+
+
+def test_the_nozzle_keeps_its_sensing_clearance_on_touch_lines():
+    # a touch search ends with the wire on the plate, the nozzle's rim a few mm off it: on the
+    # lines labelled "touch" the nozzle keeps gas_nozzle_sensing, every other body its clearance
+    world, traj, labels = _program_with(Clearances(gas_nozzle=60.0, gas_nozzle_sensing=0.0))
+    sensing = dict(zip(world._robots["R1"].labels, (1000.0 * world.geometry_clearances_m("R1", sensing=True)).tolist()))
+    assert sensing["R1/torch_nozzle"] == 0.0 and sensing["R1/link_6"] == 25.0 and sensing["R1/torch_neck"] == 10.0
+    off = sweep_issues(world, traj, labels, set())
+    on = sweep_issues(world, traj, {ln: (lab[0], "touch") for ln, lab in labels.items()}, set())
+
+    def nozzle(issues):
+        return [i.detail for i in issues if i.detail.startswith("R1/torch_nozzle is")]
+
+    def others(issues):
+        return [i.detail for i in issues if not i.detail.startswith("R1/torch_nozzle")]
+
+    assert nozzle(off) and not nozzle(on)
+    assert others(on) == others(off)

@@ -88,7 +88,7 @@ def path_violations(world: "CollisionWorld", robot: str, q_samples_urdf, contact
 
 
 def violations_at(world: "CollisionWorld", robot: str, q_urdf, *, tip_may_touch: bool | None = None,
-                  joint_names: Sequence[str] | None = None) -> list[Violation]:
+                  joint_names: Sequence[str] | None = None, sensing: bool = False) -> list[Violation]:
     """The violations of ``robot`` at one configuration (``first == last == 0``): what
     :func:`path_violations` reports for a path of that one sample, without its
     advancement. One compiled call bounds every geometry against every plate and every
@@ -113,7 +113,7 @@ def violations_at(world: "CollisionWorld", robot: str, q_urdf, *, tip_may_touch:
         raise RobotModelError(f"robot {robot}: clearances need the collision bounds: {exc}") from exc
     rob._k = rob.poses_k = -1
     rg = rob.rg
-    clr = world.geometry_clearances_m(robot)
+    clr = world.geometry_clearances_m(robot, sensing)  # sensing: during a touch search
     poses = rob.pose(0, q)
     found: list[Violation] = []
     nearest: dict[tuple[str, str], float] = {}

@@ -339,8 +339,12 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     for i in range(rob.n):
         obj_w[i, n_cols + 1 if i in tool_set else n_cols] = 1.0
     margin = margin_mm / 1000.0
-    clr = np.ascontiguousarray(world.geometry_clearances_m(robot), float)
-    refine = max(REFINE_M, margin + BAND_M + float(clr.max(initial=0.0)) + 0.005)
+    clr_run = np.ascontiguousarray(world.geometry_clearances_m(robot), float)
+    # during a touch search (lines labelled "touch") the gas nozzle keeps its sensing clearance
+    clr_sense = np.ascontiguousarray(world.geometry_clearances_m(robot, sensing=True), float)
+    renew = np.nonzero(clr_sense != clr_run)[0]  # the geometries whose proofs end where the rule changes
+    clr = clr_run
+    refine = max(REFINE_M, margin + BAND_M + float(max(clr_run.max(initial=0.0), clr_sense.max(initial=0.0))) + 0.005)
     runs = _Runs(traj.dt_s)
     line_arr = np.asarray(traj.line, int) if len(traj.line) else np.zeros(k_all, int)
     contact = np.isin(line_arr, np.fromiter(contact_lines, int, len(contact_lines))) if contact_lines else \
@@ -356,13 +360,20 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
     boxes = world.plate_boxes
     ch = rob.chain
     line_change = np.concatenate([np.nonzero(np.diff(line_arr))[0] + 1, [k_all]]) if k_all else np.zeros(1, int)
-    flips = (np.nonzero(contact[1:] != contact[:-1])[0] + 1).astype(np.int64)  # where the tip rule changes
+    sensing_lines = [ln for ln, lab in labels.items() if len(lab) > 1 and lab[1] == "touch"] if len(renew) else []
+    sense = np.isin(line_arr, np.asarray(sensing_lines, int)) if sensing_lines else np.zeros(k_all, bool)
+    sense_flips = (np.nonzero(sense[1:] != sense[:-1])[0] + 1).astype(np.int64)
+    # where the tip rule or the clearances change: no skip steps over them
+    flips = np.union1d(np.nonzero(contact[1:] != contact[:-1])[0] + 1, sense_flips).astype(np.int64)
     tip = -1 if g.tip is None else g.tip
     poses_buf = np.empty((rob.n, 4, 4))
     tested = in_contact = 0
     k = 0
     while k < k_all:
         tested += 1
+        if k > 0 and sense[k] != sense[k - 1]:  # proofs made under the other clearances end here
+            due[renew] = np.minimum(due[renew], k)
+        clr = clr_sense if sense[k] else clr_run
         at_seam = bool(contact[k])
         values = pos[k]
         checked = body if (at_seam or g.tip is None) else body + [g.tip]
@@ -402,9 +413,11 @@ def sweep_issues(world: CollisionWorld, traj, labels: Mapping[int, tuple], conta
             nxt = min(nxt, int(flips[c]))
         if nxt >= k_all and k < k_all - 1:
             nxt = k_all - 1
-        k = max(k + 1, nxt)
-        if k < k_all:  # on through the samples the bounds alone prove free
-            k, n = skip_robot(k, pos, ch.parent, ch.placement, ch.kind, ch.axis, ch.column, ch.scale, ch.home,
+        k_tested, k = k, max(k + 1, nxt)
+        if k < k_all and sense[k] == sense[k_tested]:  # on through the samples the bounds alone prove free
+            s = int(np.searchsorted(sense_flips, k, side="right"))
+            stop = int(sense_flips[s]) if s < len(sense_flips) else k_all  # clearances change there: test it
+            k, n = skip_robot(k, pos[:stop], ch.parent, ch.placement, ch.kind, ch.axis, ch.column, ch.scale, ch.home,
                               ch.world, ch.geom_joint, ch.geom_placement, rob.kinds, rob.params, rob.radii,
                               *boxes.arrays, refine, body_arr,
                               tip, contact, cm, obj_w, due, last, pi, pj, pair_w, due_pair, last_pair, flips, margin,

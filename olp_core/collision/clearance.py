@@ -50,6 +50,9 @@ class Clearances(BaseModel):
                           "mm")
     torch_body: float = Field(10.0, ge=0, description="torch neck / body to the plates, mm")
     gas_nozzle: float = Field(3.0, ge=0, description="gas nozzle (cup) to the plates, mm")
+    gas_nozzle_sensing: float = Field(1.0, ge=0, description="gas nozzle to the plates during a touch search, "
+                                      "where the wire is meant to touch the plate and the nozzle's rim comes within "
+                                      "a few mm of it (a shipyard system's 'cup during sensing'), mm")
     wire_tip: float = Field(0.0, ge=0, description="wire stick-out to the plates off the lines where it is meant to "
                             "touch (there it is left out), mm")
     robot_robot: float = Field(25.0, ge=0, description="between two robots' geometries, mm")
@@ -61,7 +64,8 @@ class Clearances(BaseModel):
     def _number_sets_all(cls, value: Any) -> Any:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             v = float(value)
-            return {k: v for k in ("arm", "gantry", "torch_body", "gas_nozzle", "wire_tip", "robot_robot")}
+            return {k: v for k in ("arm", "gantry", "torch_body", "gas_nozzle", "gas_nozzle_sensing", "wire_tip",
+                                   "robot_robot")}
         return value
 
     @model_validator(mode="after")
@@ -78,8 +82,8 @@ class Clearances(BaseModel):
 
     @property
     def is_contact_only(self) -> bool:
-        return (max(self.arm, self.gantry, self.torch_body, self.gas_nozzle, self.wire_tip, self.robot_robot) == 0.0
-                and not any(self.links.values()))
+        return (max(self.arm, self.gantry, self.torch_body, self.gas_nozzle, self.gas_nozzle_sensing, self.wire_tip,
+                    self.robot_robot) == 0.0 and not any(self.links.values()))
 
     def body_of(self, link: str, moved_by_revolute: bool) -> str:
         """The body group of a geometry on ``link`` (``torch_neck``, ``torch_nozzle``,
@@ -90,21 +94,24 @@ class Clearances(BaseModel):
         return {TORCH_NECK: "torch_body", TORCH_NOZZLE: "gas_nozzle", TORCH_TIP: "wire_tip"}.get(
             link, "arm" if moved_by_revolute else "gantry")
 
-    def of_link(self, link: str, moved_by_revolute: bool) -> float:
-        """The clearance (mm) of a geometry on ``link``."""
+    def of_link(self, link: str, moved_by_revolute: bool, sensing: bool = False) -> float:
+        """The clearance (mm) of a geometry on ``link`` (``sensing``: during a touch search)."""
         if link in self.links:
             return float(self.links[link])
-        return float(getattr(self, self.body_of(link, moved_by_revolute)))
+        body = self.body_of(link, moved_by_revolute)
+        return float(self.gas_nozzle_sensing if sensing and body == "gas_nozzle" else getattr(self, body))
 
 
 def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list[int],
-                          clearances: Clearances, nozzle_reach_mm: float = 84.0) -> "np.ndarray":
+                          clearances: Clearances, nozzle_reach_mm: float = 84.0, sensing: bool = False
+                          ) -> "np.ndarray":
     """The required clearance (m) of each collision geometry of robot ``inst``, in
     collision-model order; ``labels`` are ``robot/link`` names, ``joints`` the geometries'
     Pinocchio joints. A geometry of a URDF link mounted beyond the flange (the torch's own
     link) is ``gas_nozzle`` when it lies within ``nozzle_reach_mm`` of the TCP (the wire's
     stick-out plus the nozzle's length and radius), else ``torch_body``; a link a revolute
-    joint moves is ``arm``; the others are ``gantry``."""
+    joint moves is ``arm``; the others are ``gantry``. ``sensing``: the clearances during a
+    touch search (the gas nozzle's is ``gas_nozzle_sensing``)."""
     import numpy as np
 
     pm = inst.pin_model
@@ -137,7 +144,8 @@ def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list
         link = lab.split("/", 1)[1]
         if link not in clearances.links and link == pm.frames[go.parentFrame].name and beyond_flange(go.parentFrame):
             same_joint = int(go.parentJoint) == int(pm.frames[flange].parentJoint)
-            out.append(clearances.gas_nozzle if same_joint and near_tcp(go) else clearances.torch_body)
+            nozzle = clearances.gas_nozzle_sensing if sensing else clearances.gas_nozzle
+            out.append(nozzle if same_joint and near_tcp(go) else clearances.torch_body)
         else:
-            out.append(clearances.of_link(link, revolute_above(j)))
+            out.append(clearances.of_link(link, revolute_above(j), sensing))
     return np.array(out, float) / 1000.0

@@ -124,7 +124,7 @@ class _RobotGeoms:
     allowed: set[tuple[int, int]] = field(default_factory=set)
     allowed_why: dict[tuple[int, int], str] = field(default_factory=dict)
     placed_q: np.ndarray | None = None
-    clearances_m: np.ndarray | None = None
+    clearances_m: dict[bool, np.ndarray] | None = None  # by "during a touch search"
 
 
 def _unique(contacts: list[Contact]) -> list[Contact]:
@@ -441,15 +441,17 @@ class CollisionWorld:
         return Clearance(max(d, 0.0) * 1000.0, rg.labels[i], f"plate {name}",
                          tuple(map(float, pts[0] * 1000.0)), tuple(map(float, pts[1] * 1000.0)))  # type: ignore[arg-type]
 
-    def geometry_clearances_m(self, robot: str) -> np.ndarray:
+    def geometry_clearances_m(self, robot: str, sensing: bool = False) -> np.ndarray:
         """The required clearance to the plates (m) of each geometry of ``robot``
-        (collision-model order), from ``options.clearance_mm``."""
+        (collision-model order), from ``options.clearance_mm``; ``sensing``: during a
+        touch search."""
         rg = self._robots[robot]
         if rg.clearances_m is None:
             o = self.options
-            rg.clearances_m = geometry_clearances_m(rg.inst, rg.labels, rg.joints, o.clearance_mm,
-                                                    o.tip_length_mm + o.nozzle_length_mm + o.nozzle_radius_mm)
-        return rg.clearances_m
+            reach = o.tip_length_mm + o.nozzle_length_mm + o.nozzle_radius_mm
+            rg.clearances_m = {s: geometry_clearances_m(rg.inst, rg.labels, rg.joints, o.clearance_mm, reach, s)
+                               for s in (False, True)}
+        return rg.clearances_m[bool(sensing)]
 
     def allowed_self_pairs(self, robot: str) -> list[tuple[str, str, str]]:
         """The self-collision pairs not checked for ``robot``: (a, b, why)."""

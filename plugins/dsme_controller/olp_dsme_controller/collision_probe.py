@@ -58,7 +58,7 @@ class RunCollisionProbe:
         urdf = run.k.kin.to_urdf(q)
         # the torch tip (nozzle, wire) may touch a plate while the TCP is within
         # TIP_CONTACT_MM of one: welding, touch sensing, approaching or leaving a seam
-        issues = self.probe.issues_at(urdf)
+        issues = self.probe.issues_at(urdf, sensing=run.touching)  # a touch search: the nozzle's sensing clearance
         if not issues:
             return
         if run.c.collision == "stop":

@@ -106,7 +106,11 @@ def execute_instruction(it: RunState, ins: Any) -> Iterator[Sample]:
             off = t0[:3, :3] @ off
         target = t0.copy()
         target[:3, 3] += off
-        yield from it.linear_to(target, a["speed_mm_s"], "RIMOV")
+        it.touching = True  # the back-off of a touch search: still sensing
+        try:
+            yield from it.linear_to(target, a["speed_mm_s"], "RIMOV")
+        finally:
+            it.touching = False
     elif m == "ARCON":
         it.arc = True
         if len(ex.arcs) < 10000:

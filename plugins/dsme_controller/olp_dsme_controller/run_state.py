@@ -68,7 +68,7 @@ class RunState:
         self.seam_gantry: dict[str, Any] | None = None
         self.seams = SeamPlans(self)
         self.index = 0  # the instruction executing (0-based)
-        self.touching = False  # inside an RTOUCH search move
+        self.touching = False  # inside an RTOUCH search move or its RIMOV back-off (sensing clearances)
         self.after_touch = False  # since the last RTOUCH, only RIMOV/RTOUCH/PSET/GETP ran
 
     # -- samples ---------------------------------------------------------------------
