@@ -55,7 +55,8 @@ def _run(tmp_path: Path, seams: list[Seam], plates: list[Mesh], **plan_options):
     block = Block(name="b", geometry=BlockGeometry(meshes=[_box("FLOOR", *FLOOR), *plates]))
     ss = SeamSet(block="b", classifier="test", seams=seams)
     seq = Sequence(sequencer="test", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam=s.id) for s in seams])])
-    plan = StandardPlanner(StandardPlanner.Options(touch=False, **plan_options)).run(PlanInputs(block, ss, seq), ctx)
+    opts = StandardPlanner.Options(**{"touch": False, "verify": True, **plan_options})
+    plan = StandardPlanner(opts).run(PlanInputs(block, ss, seq), ctx)
     check = KinematicChecker(KinematicChecker.Options(trajectory="none")).run(CheckInputs(block, ss, seq, plan), ctx)
     return plan, check, ctx
 
@@ -130,7 +131,7 @@ def test_robots_planned_in_worker_processes_give_the_same_plan(tmp_path):
     plans = []
     for workers in (1, 2):
         ctx = StageContext(cell=cell, out_dir=tmp_path, plugins=load_plugins())
-        opts = StandardPlanner.Options(touch=False, workers=workers)
+        opts = StandardPlanner.Options(touch=False, verify=True, workers=workers)
         plans.append(StandardPlanner(opts).run(PlanInputs(block, ss, seq), ctx))
     assert plans[0].model_dump_json() == plans[1].model_dump_json()
     assert _kept(plans[0]) == {"W-1": plans[0].robots[0].seams[0].attitude, "W-2": "nominal"}

@@ -21,10 +21,10 @@ class TorchWindow(Options):
     travel_window_deg: tuple[float, float] = Field((-5.0, 20.0), description="travel angle (push positive, "
                                                    "drag negative) within, deg")
     travel_step_deg: float = Field(10.0, gt=0, description="travel angle in steps of, deg")
-    max_variants: int = Field(24, ge=1, le=2000, description="most attitudes tried per seam visit")
-    alternatives: int = Field(4, ge=1, le=100, description="per attitude, most ways to weld the seam from one "
+    max_variants: int = Field(16, ge=1, le=2000, description="most attitudes tried per seam visit")
+    alternatives: int = Field(3, ge=1, le=100, description="per attitude, most ways to weld the seam from one "
                               "configuration tried (gantry station rule and mode, IK branch and wrist turns)")
-    max_attempts: int = Field(48, ge=1, le=10000, description="most attempts (attitude × way) per seam visit")
+    max_attempts: int = Field(32, ge=1, le=10000, description="most attempts (attitude × way) per seam visit")
 
     @model_validator(mode="after")
     def _window(self) -> "TorchWindow":

@@ -31,10 +31,10 @@ class StandardPlanner(Planner):
     class Options(PlanOptions):
         choose_configurations: bool = Field(True, description="simulate each robot's program to fix every seam's "
                                             "gantry station and IK branch in the plan")
-        verify: bool = Field(True, description="plan, verify and repair each seam visit: keep the first torch "
+        verify: bool = Field(False, description="plan, verify and repair each seam visit: keep the first torch "
                              "attitude whose visit is reachable and free of collisions with the block and the "
                              "robot itself on every 16 ms sample; seams no attitude makes safe go on the "
-                             "manual-welding list (off: the nominal attitude, unverified)")
+                             "manual-welding list (off: the nominal attitude; the check stage reports what collides)")
         collision_margin_mm: float = Field(1.0, ge=0, description="distance kept in reserve by the sweep while "
                                            "verifying, mm (as the check stage's)")
         body_clearance_mm: Clearances = Field(default_factory=Clearances, description="minimum clearance per "
