@@ -121,7 +121,7 @@ def test_fr65_scene_is_animated_by_the_executed_trace(fr65_run):
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
 def test_fr65_run_fits_in_50_mb(fr65_run):
-    out, _ = fr65_run
+    out, *_ = fr65_run
     sizes = {str(p.relative_to(out)): p.stat().st_size for p in out.rglob("*") if p.is_file()}
     assert sum(sizes.values()) <= 50e6, sorted(sizes.items(), key=lambda kv: -kv[1])[:5]
 
