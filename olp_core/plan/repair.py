@@ -36,11 +36,7 @@ if TYPE_CHECKING:
     from olp_core.domain import Seam
     from olp_core.domain.seam import TeachingPoint
     from olp_core.plan.options import PlanOptions
-    from olp_core.plan.steps import ProgramPoints
     from olp_core.simulate import ProgramSimulator
-
-OK_MODES = ("hold", "track", "floor")
-
 
 @dataclass
 class VisitAttempt:
@@ -85,16 +81,6 @@ class VisitSweeper:
                               margin_mm=self.margin_mm, stop_at_first=True)
         return [f"{i.detail or i.reason} ({i.point or '?'}{'' if i.seam is None else ' of ' + i.seam})"
                 for i in issues]
-
-
-def _snapshot(pts: "ProgramPoints") -> tuple[int, dict]:
-    return len(pts.points), dict(pts._index)
-
-
-def _restore(pts: "ProgramPoints", snap: tuple[int, dict]) -> None:
-    n, index = snap
-    del pts.points[n:]
-    pts._index = index
 
 
 def _torch_problem(problem: str | None, robot: str) -> bool:
@@ -153,7 +139,7 @@ class _Builder:
         """Record way ``alt`` of attitude ``v`` and sweep it: what to keep when free, else None."""
         from olp_core.simulate import record_program
 
-        snap = _snapshot(self.pts)
+        snap = self.pts.mark()
         sv, frag, retreat, touch_problem = self.visit_steps(seam, v, reversed_)
         mark = self.rec.mark()
         out = record_program(self.sim, self.fragment(frag), self.home, self.rec, choices={seam.id: alt}, q0=self.q,
@@ -164,7 +150,7 @@ class _Builder:
         if problem is None:
             return v, sv, frag, retreat, touch_problem, alt, out
         self.rec.rollback(mark)
-        _restore(self.pts, snap)
+        self.pts.rollback(snap)
         return None
 
     def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_variants: int,
@@ -187,10 +173,10 @@ class _Builder:
                 return None, tries
             if n_var == 2 and tries and _torch_problem(tries[0].problem, self.robot):
                 queue.sort(key=lambda x: not (x.work_deg or x.travel_deg))  # stable: each group by cost
-            snap = _snapshot(self.pts)
+            snap = self.pts.mark()
             _, frag, _, _ = self.visit_steps(seam, v, reversed_)
             fprog = self.fragment(frag)
-            _restore(self.pts, snap)
+            self.pts.rollback(snap)
             seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
             state: dict = {}
             ways = self.sim.seam_alternatives(seam.id, seam_steps, fprog, self.q, state=state)
@@ -268,7 +254,7 @@ def collision_free_program(
         r = b.prev[1]
         lifts = [0.0, *sorted({float(x) for x in o.via_lifts_mm if x > 0})]
         for lift in lifts:
-            snap, mark = _snapshot(b.pts), b.rec.mark()
+            snap, mark = b.pts.mark(), b.rec.mark()
             top = (r.position[0], r.position[1], seam_top_mm(b.prev[0]) + o.clearance_mm + lift)
             via = b.pts.name(top, r.rpy_deg, "via", None)
             closing = [Step(kind="move_joint", point=via, speed_pct=o.travel_speed_pct),
@@ -281,6 +267,6 @@ def collision_free_program(
                 out.closing_problem = f"{len(hits)} collision(s) on the way home, first: {hits[0]}" if hits else None
                 break
             b.rec.rollback(mark)
-            _restore(b.pts, snap)
+            b.pts.rollback(snap)
     out.program = NeutralProgram(name=b.name, robot=robot, block=block_name, points=b.pts.points, steps=b.steps)
     return out

@@ -70,6 +70,16 @@ class ProgramPoints:
         self.points: list[ProgramPoint] = []
         self._index: dict[tuple, str] = {}
 
+    def mark(self) -> tuple[int, dict]:
+        """The names given so far, for :meth:`rollback`."""
+        return len(self.points), dict(self._index)
+
+    def rollback(self, mark: tuple[int, dict]) -> None:
+        """Forget every name given since :meth:`mark` returned ``mark``."""
+        n, index = mark
+        del self.points[n:]
+        self._index = index
+
     def name(self, position, rpy, role: str, seam: str | None) -> str:
         pos, ang = rounded(position, 1), rounded(rpy, 1)
         key = (seam, pos, ang)
@@ -144,6 +154,19 @@ def plan_visit(seam: Seam, reversed_: bool, prev: tuple[Seam, TeachingPoint] | N
     return retreat, problem
 
 
+def robot_visits(rs, by_id: dict[str, Seam], robots: set[str], block: str) -> list[tuple[Seam, bool]]:
+    """The (seam, reversed) visits of robot sequence ``rs``; :class:`UserInputError` when the
+    cell (its robot names ``robots``) lacks the robot or block ``block``'s seams (``by_id``)
+    lack a seam."""
+    if rs.robot not in robots:
+        raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(robots))}")
+    for v in rs.visits:
+        if v.seam not in by_id:
+            raise UserInputError(f"sequence of robot {rs.robot} names seam {v.seam!r}, "
+                                 f"which the seam set of block {block!r} lacks")
+    return [(by_id[v.seam], v.reversed) for v in rs.visits]
+
+
 def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: str,
                   options: PlanOptions | None = None, *, block=None) -> PlanResult:
     """Plan one neutral program per robot that has seams to weld.
@@ -181,20 +204,15 @@ def plan_programs(seams: SeamSet, sequence: Sequence, cell: Cell, block_name: st
 
         rays = BlockRays.from_block(block, cell.placement)
     for rs in sequence.robots:
-        if rs.robot not in robots:
-            raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(robots))}")
+        visits = robot_visits(rs, by_id, robots, seams.block)
         pts, steps = ProgramPoints(), [Step(kind="home", speed_pct=o.travel_speed_pct)]
         prev: tuple[Seam, TeachingPoint] | None = None
-        for visit in rs.visits:
-            if visit.seam not in by_id:
-                raise UserInputError(f"sequence of robot {rs.robot} names seam {visit.seam!r}, "
-                                     f"which the seam set of block {seams.block!r} lacks")
-            seam = by_id[visit.seam]
+        for seam, reversed_ in visits:
             if seam.torch_case == 3:
                 skipped.append(SkippedSeam(seam=seam.id, robot=rs.robot,
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
                 continue
-            retreat, problem = plan_visit(seam, visit.reversed, prev, pts, steps, o, boxes, rays)
+            retreat, problem = plan_visit(seam, reversed_, prev, pts, steps, o, boxes, rays)
             if problem is not None:
                 untouched.append(SkippedSeam(seam=seam.id, robot=rs.robot, reason=problem))
             prev = (seam, retreat)

@@ -7,7 +7,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from olp_core.domain.plan import Plan, RobotPlan
-from olp_core.errors import UserInputError
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
@@ -34,6 +33,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
     """The plan of ``sequence`` on ``ctx.cell`` with every visit verified and repaired."""
     from olp_core.plan.parallel import run_per_robot
     from olp_core.plan.repair import VisitSweeper, collision_free_program
+    from olp_core.plan.steps import robot_visits
     from olp_core.plan.torch_variants import torch_variants
     from olp_core.plan.vias import plate_boxes_from_block
     from olp_core.simulate import robot_simulator
@@ -58,14 +58,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                               lifts_mm=o.via_lifts_mm, max_variants=100_000)  # each visit takes its share
     work = []
     for rs in sequence.robots:
-        if rs.robot not in names:
-            raise UserInputError(f"sequence names robot {rs.robot!r}, the cell has {', '.join(sorted(names))}")
-        visits = []
-        for v in rs.visits:
-            if v.seam not in by_id:
-                raise UserInputError(f"sequence of robot {rs.robot} names seam {v.seam!r}, "
-                                     f"which the seam set of block {seams.block!r} lacks")
-            visits.append((by_id[v.seam], v.reversed))
+        visits = robot_visits(rs, by_id, names, seams.block)
         mount = cell.robot(rs.robot)
         work.append((rs.robot, mount, ctx.robot_model(mount.model), visits))
 
