@@ -205,7 +205,7 @@ def clearance_issues_at(world_or_probe: Any, robot: str, q_urdf: Sequence[float]
     ``robot`` at one configuration ``q_urdf`` (URDF, deg / mm). ``tip_may_touch``: True
     leaves the torch tip out, False checks it as any body, None (the controller's rule)
     lets it touch while the TCP is within the world's tip tolerance of a plate. ``sensing``: the
-    configuration is on a touch search (the gas nozzle keeps ``gas_nozzle_sensing``)."""
+    configuration is on a touch search (the gas nozzle keeps ``Clearances.nozzle_sensing_mm``)."""
     from olp_core.check.clearance_query import violations_at
 
     return violations_at(_world_of(world_or_probe), robot, q_urdf, tip_may_touch=tip_may_touch, sensing=sensing)

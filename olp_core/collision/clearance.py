@@ -50,9 +50,10 @@ class Clearances(BaseModel):
                           "mm")
     torch_body: float = Field(10.0, ge=0, description="torch neck / body to the plates, mm")
     gas_nozzle: float = Field(3.0, ge=0, description="gas nozzle (cup) to the plates, mm")
-    gas_nozzle_sensing: float = Field(1.0, ge=0, description="gas nozzle to the plates during a touch search, "
-                                      "where the wire is meant to touch the plate and the nozzle's rim comes within "
-                                      "a few mm of it (a shipyard system's 'cup during sensing'), mm")
+    gas_nozzle_sensing: float | None = Field(None, ge=0, description="gas nozzle to the plates during a touch "
+                                             "search, where the wire is meant to touch the plate and the nozzle's "
+                                             "rim comes within a few mm of it (a shipyard system's 'cup during "
+                                             "sensing'); None: as gas_nozzle, mm")
     wire_tip: float = Field(0.0, ge=0, description="wire stick-out to the plates off the lines where it is meant to "
                             "touch (there it is left out), mm")
     robot_robot: float = Field(25.0, ge=0, description="between two robots' geometries, mm")
@@ -82,8 +83,13 @@ class Clearances(BaseModel):
 
     @property
     def is_contact_only(self) -> bool:
-        return (max(self.arm, self.gantry, self.torch_body, self.gas_nozzle, self.gas_nozzle_sensing, self.wire_tip,
+        return (max(self.arm, self.gantry, self.torch_body, self.gas_nozzle, self.nozzle_sensing_mm, self.wire_tip,
                     self.robot_robot) == 0.0 and not any(self.links.values()))
+
+    @property
+    def nozzle_sensing_mm(self) -> float:
+        """The gas nozzle's clearance during a touch search, mm."""
+        return self.gas_nozzle if self.gas_nozzle_sensing is None else self.gas_nozzle_sensing
 
     def body_of(self, link: str, moved_by_revolute: bool) -> str:
         """The body group of a geometry on ``link`` (``torch_neck``, ``torch_nozzle``,
@@ -99,7 +105,7 @@ class Clearances(BaseModel):
         if link in self.links:
             return float(self.links[link])
         body = self.body_of(link, moved_by_revolute)
-        return float(self.gas_nozzle_sensing if sensing and body == "gas_nozzle" else getattr(self, body))
+        return float(self.nozzle_sensing_mm if sensing and body == "gas_nozzle" else getattr(self, body))
 
 
 def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list[int],
@@ -144,7 +150,7 @@ def geometry_clearances_m(inst: "RobotInstance", labels: list[str], joints: list
         link = lab.split("/", 1)[1]
         if link not in clearances.links and link == pm.frames[go.parentFrame].name and beyond_flange(go.parentFrame):
             same_joint = int(go.parentJoint) == int(pm.frames[flange].parentJoint)
-            nozzle = clearances.gas_nozzle_sensing if sensing else clearances.gas_nozzle
+            nozzle = clearances.nozzle_sensing_mm if sensing else clearances.gas_nozzle
             out.append(nozzle if same_joint and near_tcp(go) else clearances.torch_body)
         else:
             out.append(clearances.of_link(link, revolute_above(j), sensing))

@@ -207,20 +207,20 @@ def test_collision_with_the_block_stops_the_program_at_its_line():
 
 def test_clearances_stop_the_program_where_a_body_comes_nearer():
     """The touch program keeps the default clearances (it runs to END in the tests above);
-    asking the gas nozzle for 8 mm while sensing too stops it on the touch search (line 6)
-    where the nozzle passes the web nearer, with the distance; asking it only off the
-    search (the nozzle's sensing clearance stays 1 mm) lets the search pass and stops the
-    program at line 9; the too-low approach is stopped at its line by the torch body's 10 mm."""
+    asking the gas nozzle for 8 mm stops it where the nozzle passes the web nearer, with
+    the distance; with a sensing clearance of 1 mm for the nozzle the touch search (line 6)
+    passes and the program stops at line 9; the too-low approach is stopped at its line by
+    the torch body's 10 mm."""
     with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world(),
-                            controller_factory=controller_with({"gas_nozzle": 8.0,
-                                                                "gas_nozzle_sensing": 8.0})) as emu:
+                            controller_factory=controller_with({"gas_nozzle": 8.0})) as emu:
         with DsmeClient(emu.host, emu.port) as c:
             st, _ = run(c, "R1", "TCH", touch_program())
     assert st["state"] == "error" and st["error"]["code"] == "collision"
     assert (st["error"]["line"], st["error"]["message"]) == \
         (6, "collision: R1/torch is 5.5 mm from plate web (needs 8 mm)")
     with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0, world=block_world(),
-                            controller_factory=controller_with({"gas_nozzle": 8.0})) as emu:
+                            controller_factory=controller_with({"gas_nozzle": 8.0,
+                                                                "gas_nozzle_sensing": 1.0})) as emu:
         with DsmeClient(emu.host, emu.port) as c:
             st, _ = run(c, "R1", "TCH", touch_program())
     assert st["state"] == "error" and st["error"]["code"] == "collision" and st["error"]["line"] == 9
