@@ -36,7 +36,7 @@ NOT_PROGRAMMED = "in no robot program"
 """The reason of a seam no program welds and the plan did not list as left out."""
 
 CSV_COLUMNS = ["seam", "joint", "plates", "length_mm", "x_mm", "y_mm", "z_mm", "welding_position",
-               "geometry_class", "robot", "reason"]
+               "geometry_class", "robot", "reason", "part"]
 
 
 class ManualSeam(BaseModel):
@@ -46,7 +46,9 @@ class ManualSeam(BaseModel):
     teaching points), in the block's frame {O} when the placement was given, else in {W};
     ``welding_position``: the CAD file's welding position code (H, V, ...);
     ``geometry_class``: the seam's simple geometry; ``robot``: the robot the sequence gave
-    it to (empty when none); ``reason``: why no robot welds it."""
+    it to (empty when none); ``reason``: why no robot welds it; ``part``: ``whole``, or
+    ``start``/``end`` for the first/last ``length_mm`` of a seam a robot welds the rest of
+    (then ``x_mm``/``y_mm``/``z_mm`` is that end of the seam)."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -61,6 +63,12 @@ class ManualSeam(BaseModel):
     geometry_class: str
     robot: str = ""
     reason: str
+    part: str = "whole"
+
+    @property
+    def label(self) -> str:
+        """``W-12``, or ``W-12 (start)`` for a part."""
+        return self.seam if self.part == "whole" else f"{self.seam} ({self.part})"
 
 
 class ManualList(BaseModel):
@@ -125,6 +133,8 @@ def manual_welding_list(plan: "Plan", seams: "SeamSet", block: "Block | None" = 
     :param placement: the cell's block placement; with it the seams' places are in {O}, else {W}.
     """
     done = programmed_seams(plan)
+    trims = {sp.seam: sp for r in plan.robots for sp in r.seams if any(sp.trim_mm)}
+    robot_of = {sp.seam: r.robot for r in plan.robots for sp in r.seams}
     left_out = {}
     for s in plan.skipped:
         left_out.setdefault(s.seam, s)
@@ -133,13 +143,28 @@ def manual_welding_list(plan: "Plan", seams: "SeamSet", block: "Block | None" = 
     total = robot = 0.0
     for seam in seams.seams:
         total += seam.length_mm
+        j = joints.get(seam.joint)
         if seam.id in done:
-            robot += seam.length_mm
+            sp = trims.get(seam.id)
+            if sp is None:
+                robot += seam.length_mm
+                continue
+            robot += max(seam.length_mm - sum(sp.trim_mm), 0.0)
+            for part, mm, end in (("start", sp.trim_mm[0], seam.points[0]), ("end", sp.trim_mm[1], seam.points[-1])):
+                if mm <= 0:
+                    continue
+                at = tuple(end.position) if placement is None else _to_block_frame(tuple(end.position), placement)
+                out.append(ManualSeam(
+                    seam=seam.id, joint=seam.joint, plates=[j.part_a, j.part_b] if j is not None else [],
+                    length_mm=round(mm, 1), x_mm=round(at[0], 1) + 0.0, y_mm=round(at[1], 1) + 0.0,
+                    z_mm=round(at[2], 1) + 0.0, welding_position=seam.position,
+                    geometry_class=seam.geometry_class.value, robot=robot_of.get(seam.id, ""), part=part,
+                    reason=f"the {part}'s {mm:g} mm: no torch attitude reaches it with the tool's clearances "
+                           f"({sp.trim_reason or 'see the plan'})"))
             continue
         mid = _path_middle(seam)
         if placement is not None:
             mid = _to_block_frame(mid, placement)
-        j = joints.get(seam.joint)
         skipped = left_out.get(seam.id)
         out.append(ManualSeam(seam=seam.id, joint=seam.joint, plates=[j.part_a, j.part_b] if j is not None else [],
                               length_mm=round(seam.length_mm, 1), x_mm=round(mid[0], 1) + 0.0,
@@ -150,7 +175,7 @@ def manual_welding_list(plan: "Plan", seams: "SeamSet", block: "Block | None" = 
     share = round(robot / total, 4) if total > 0 else None
     n = len(seams.seams)
     return ManualList(block=seams.block, frame="block" if placement is not None else "world", seams_total=n,
-                      seams_achieved=n - len(out), weld_mm_total=total, weld_mm_robot=robot,
+                      seams_achieved=n - sum(1 for m in out if m.part == "whole"), weld_mm_total=total, weld_mm_robot=robot,
                       robot_welded_share=share, seams=out)
 
 
@@ -161,7 +186,7 @@ def manual_csv(ml: ManualList) -> str:
     w.writerow(CSV_COLUMNS)
     for s in ml.seams:
         w.writerow([s.seam, s.joint, ";".join(s.plates), f"{s.length_mm:.1f}", f"{s.x_mm:.1f}", f"{s.y_mm:.1f}",
-                    f"{s.z_mm:.1f}", s.welding_position, s.geometry_class, s.robot, s.reason])
+                    f"{s.z_mm:.1f}", s.welding_position, s.geometry_class, s.robot, s.reason, s.part])
     return buf.getvalue()
 
 
@@ -183,13 +208,13 @@ def manual_markdown(ml: ManualList, job: str) -> str:
     if not ml.seams:
         lines.append("No seam to weld by hand: the robot programs weld every seam.")
         return "\n".join(lines) + "\n"
-    lines += [f"{len(ml.seams)} seam(s) to weld by hand, "
-              f"{ml.weld_mm_total - ml.weld_mm_robot:,.1f} mm. Position: the middle of the seam, mm, in {frame}.", "",
+    lines += [f"{len(ml.seams)} seam(s) or seam end(s) to weld by hand, "
+              f"{ml.weld_mm_total - ml.weld_mm_robot:,.1f} mm. Position: the middle of the seam (of a seam end: the end), mm, in {frame}.", "",
               "| seam | joint | plates | length (mm) | x (mm) | y (mm) | z (mm) | position | class | robot | why |",
               "|---|---|---|---:|---:|---:|---:|---|---|---|---|"]
     for s in ml.seams:
         lines.append("| " + " | ".join(_md_cell(c) for c in (
-            s.seam, s.joint, ", ".join(s.plates) or "—", f"{s.length_mm:,.1f}", f"{s.x_mm:,.1f}", f"{s.y_mm:,.1f}",
+            s.label, s.joint, ", ".join(s.plates) or "—", f"{s.length_mm:,.1f}", f"{s.x_mm:,.1f}", f"{s.y_mm:,.1f}",
             f"{s.z_mm:,.1f}", s.welding_position, s.geometry_class, s.robot or "—", s.reason)) + " |")
     return "\n".join(lines) + "\n"
 
@@ -199,7 +224,7 @@ def manual_section(ml: ManualList) -> ReportSection:
     one line when there is none."""
     if not ml.seams:
         return ReportSection(key="manual_welding", title="Manual welding: none", lines=[_share_text(ml)])
-    rows = [[s.seam, s.joint, ", ".join(s.plates) or "—", fmt(s.length_mm),
+    rows = [[s.label, s.joint, ", ".join(s.plates) or "—", fmt(s.length_mm),
              f"{s.x_mm:,.0f}, {s.y_mm:,.0f}, {s.z_mm:,.0f}", f"{s.welding_position} {s.geometry_class}", s.reason]
             for s in ml.seams]
     frame = "{O}" if ml.frame == "block" else "{W}"

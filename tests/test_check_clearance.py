@@ -63,10 +63,15 @@ def _program_with(clearances):
 def test_default_clearances_of_the_fanuc_bodies():
     world, _, _ = _program_with(Clearances())
     rg = world._robots["R1"]
-    by_label = dict(zip(rg.labels, (1000.0 * world.geometry_clearances_m("R1")).round(6).tolist()))
-    assert by_label == {"R1/base_link": 25.0, "R1/link_1": 25.0, "R1/link_2": 25.0, "R1/link_3": 25.0,
-                        "R1/link_4": 25.0, "R1/link_5": 25.0, "R1/link_6": 25.0, "R1/torch": 10.0,
-                        "R1/torch_tip": 0.0, "R1/torch_nozzle": 3.0, "R1/torch_neck": 10.0}
+    by_label: dict[str, list[float]] = {}
+    for lab, need in zip(rg.labels, (1000.0 * world.geometry_clearances_m("R1")).round(6).tolist()):
+        by_label.setdefault(lab, []).append(need)
+    # the torch link: its body and gooseneck are torch body (10 mm), its gas nozzle (the
+    # Ø18 cylinder within the stick-out plus the nozzle's length of the TCP) gas nozzle (3 mm)
+    assert by_label == {"R1/base_link": [25.0], "R1/link_1": [25.0, 25.0], "R1/link_2": [25.0],
+                        "R1/link_3": [25.0], "R1/link_4": [25.0], "R1/link_5": [25.0], "R1/link_6": [25.0],
+                        "R1/torch": [10.0, 10.0, 3.0], "R1/torch_tip": [0.0], "R1/torch_nozzle": [3.0],
+                        "R1/torch_neck": [10.0]}
     assert Clearances.model_validate(0).is_contact_only
     assert Clearances(links={"link_6": 15.0}).of_link("link_6", True) == 15.0
     with pytest.raises(ValueError):
@@ -176,8 +181,8 @@ def test_the_nozzle_keeps_its_sensing_clearance_on_touch_lines():
     def nozzle(issues):
         return [i.detail for i in issues if i.detail.startswith("R1/torch_nozzle is")]
 
-    def others(issues):
-        return [i.detail for i in issues if not i.detail.startswith("R1/torch_nozzle")]
+    def others(issues):  # the torch link carries a nozzle cylinder too: its runs mix both clearances
+        return [i.detail for i in issues if not i.detail.startswith(("R1/torch_nozzle", "R1/torch "))]
 
     assert nozzle(off) and not nozzle(on)
     assert others(on) == others(off)

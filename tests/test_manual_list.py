@@ -12,8 +12,8 @@ from typer.testing import CliRunner
 
 from olp_core import hookimpl
 from olp_core.cli import build_app
-from olp_core.domain import (GeometryClass, NeutralProgram, Placement, Plan, RobotPlan, Seam, SeamSet, SkippedSeam,
-                             Step, TeachingPoint)
+from olp_core.domain import (GeometryClass, NeutralProgram, Placement, Plan, RobotPlan, Seam, SeamPlan, SeamSet,
+                             SkippedSeam, Step, TeachingPoint)
 from olp_core.manual_list import NOT_PROGRAMMED, manual_csv, manual_markdown, manual_welding_list
 from olp_core.testing import ToyClassifier, toy_plugins, write_toy_job
 
@@ -52,9 +52,9 @@ def test_a_seam_the_plan_leaves_out_is_on_the_printable_list_with_its_reason(tmp
     rows = list(csv.reader(io.StringIO((out / "manual_welding.csv").read_text())))
     assert rows == [
         ["seam", "joint", "plates", "length_mm", "x_mm", "y_mm", "z_mm", "welding_position", "geometry_class",
-         "robot", "reason"],
+         "robot", "reason", "part"],
         ["W2", "J1", "A;B", "500.0", "250.0", "500.0", "0.0", "H", "horizontal_line", "R1",
-         "case 3: concave and unavailable part (seed 1 Fig. 11c)"]]
+         "case 3: concave and unavailable part (seed 1 Fig. 11c)", "whole"]]
     md = (out / "manual_welding.md").read_text()
     assert md.splitlines()[0] == "# Manual welding: toyjob (block block)"
     assert "robot-welded: 2 of 3 seams, 72.2 % of the weld length (1,300.0 of 1,800.0 mm)." in md
@@ -102,7 +102,7 @@ def test_places_are_in_the_block_frame_and_unprogrammed_seams_without_a_plan_rea
     assert ml.frame == "block" and ml.seams[0].plates == []  # no block given: plates unknown
     assert ml.seams_achieved == 1 and ml.seams_total == 3
     assert ml.robot_welded_share == pytest.approx(400 / 1700, abs=5e-5)
-    assert manual_csv(ml).splitlines()[2] == "S3,J9,,300.0,1500.0,850.0,0.0,V,vertical_line,,in no robot program"
+    assert manual_csv(ml).splitlines()[2] == "S3,J9,,300.0,1500.0,850.0,0.0,V,vertical_line,,in no robot program,whole"
     assert "in the block's frame {O}" in manual_markdown(ml, "j")
     # without the placement the places are {W}'s
     assert manual_welding_list(plan, seams).seams[0].model_dump()["y_mm"] == -1000.0
@@ -114,3 +114,25 @@ def test_point_tasks_have_no_weld_length_share():
     ml = manual_welding_list(Plan(planner="t", block="b", robots=[RobotPlan(robot="R1", program=prog)]), seams)
     assert ml.robot_welded_share is None and ml.seams == [] and ml.seams_achieved == 1
     assert "No seam to weld by hand" in manual_markdown(ml, "j")
+
+
+def test_the_ends_a_plan_leaves_to_the_welders_are_listed_and_counted_out_of_the_share():
+    # S2 (400 mm) is welded but for its first 20 mm and its last 10 mm (a wall at each end)
+    seams = SeamSet(block="b", classifier="t", seams=[
+        _seam("S1", (0.0, 0.0, 0.0), (600.0, 0.0, 0.0), 600.0),
+        _seam("S2", (0.0, 100.0, 0.0), (0.0, 100.0, 400.0), 400.0)])
+    prog = NeutralProgram(name="b_R1", robot="R1", block="b", points=[],
+                          steps=[Step(kind="home"), Step(kind="arc_on", seam="S1"), Step(kind="arc_off", seam="S1"),
+                                 Step(kind="arc_on", seam="S2"), Step(kind="arc_off", seam="S2")])
+    plan = Plan(planner="t", block="b", robots=[RobotPlan(robot="R1", program=prog, seams=[
+        SeamPlan(seam="S1", mode="floor"),
+        SeamPlan(seam="S2", mode="floor", trim_mm=(20.0, 10.0), trim_reason="R1/torch 0.3 mm inside its clearance")])])
+    ml = manual_welding_list(plan, seams)
+    assert [(s.label, s.length_mm, s.z_mm, s.part, s.robot) for s in ml.seams] == [
+        ("S2 (start)", 20.0, 0.0, "start", "R1"), ("S2 (end)", 10.0, 400.0, "end", "R1")]
+    assert ml.seams[0].reason == ("the start's 20 mm: no torch attitude reaches it with the tool's clearances "
+                                  "(R1/torch 0.3 mm inside its clearance)")
+    assert ml.seams_achieved == 2 and ml.weld_mm_robot == 600.0 + 370.0
+    assert ml.robot_welded_share == round(970 / 1000, 4)
+    assert manual_csv(ml).splitlines()[2].endswith(",end")
+    assert "| S2 (end) | J9 |" in manual_markdown(ml, "j")

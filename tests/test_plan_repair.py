@@ -8,6 +8,7 @@ slots are plates placed beside it. Every kept visit is then verified by the chec
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -97,7 +98,10 @@ def test_a_seam_in_a_slot_goes_on_the_manual_list(tmp_path):
     assert _kept(plan) == {"W-2": "nominal"}
     [skip] = plan.skipped
     assert skip.seam == "W-1" and skip.robot == "R1"
-    assert "among 24 tried" in skip.reason and "SLOT-" in skip.reason
+    # the torch itself cannot enter the slot: every attitude is refused before any simulation
+    assert "refused by the tool's clearance alone" in skip.reason and "touches plate SLOT-" in skip.reason
+    tried, refused = re.search(r"among (\d+) tried \((\d+) refused", skip.reason).groups()
+    assert tried == refused
     # never programmed: no step of the program names it, and the check finds nothing
     assert all(st.seam != "W-1" for st in plan.robots[0].program.steps)
     assert check.robots[0].collisions == [] and check.robots[0].unreachable == []
@@ -136,3 +140,37 @@ def test_robots_planned_in_worker_processes_give_the_same_plan(tmp_path):
     assert plans[0].model_dump_json() == plans[1].model_dump_json()
     assert _kept(plans[0]) == {"W-1": plans[0].robots[0].seams[0].attitude, "W-2": "nominal"}
     assert plans[0].robots[0].seams[0].attitude.startswith("roll ")
+
+
+def _fillet_rpy() -> tuple[float, float, float]:
+    """The torch 45° down into the corner between the floor and a web at x = 800 (facing
+    the robot), tool x along the seam (+Y)."""
+    from olp_core.geometry.rotations import rpy_deg_from_matrix
+
+    z = np.array([np.sqrt(0.5), 0.0, -np.sqrt(0.5)])
+    x = np.array([0.0, 1.0, 0.0])
+    return tuple(float(a) for a in rpy_deg_from_matrix(np.column_stack([x, np.cross(z, x), z])))
+
+
+def test_a_fillet_running_into_a_wall_leaves_its_corner_to_the_welders(tmp_path):
+    # floor, web (face x = 800) and an end wall (face y = 150) meet in a corner at the
+    # seam's end: no attitude keeps the Ø18 nozzle 3 mm from all three plates there
+    # (15·c − 9·√(1 − c²) ≥ 3 needs c ≥ 0.65 on each of three perpendicular normals,
+    # and 3 · 0.65² > 1), so the planner leaves the end to the welders
+    web = _box("WEB", (800.0, -400.0, 0.0), (820.0, 400.0, 300.0))
+    wall = _box("END-WALL", (500.0, 150.0, 0.0), (800.0, 170.0, 300.0))
+    seam = _seam("W-1", (800.0, -150.0, 0.0), (800.0, 150.0, 0.0), rpy=_fillet_rpy())
+    plan, check, _ = _run(tmp_path, [seam], [web, wall])
+    [sp] = plan.robots[0].seams
+    assert sp.trim_mm[0] == 0.0 and sp.trim_mm[1] in (10.0, 20.0, 40.0)
+    assert "end" in sp.attitude and sp.trim_reason.startswith("tool: R1/")
+    assert check.robots[0].collisions == [] and check.robots[0].unreachable == []
+    # the program's last weld point stops short of the wall by the trim
+    end = [p for p in plan.robots[0].program.points if p.seam == "W-1" and p.role == "end"][0]
+    assert end.position[1] == pytest.approx(150.0 - sp.trim_mm[1], abs=1e-3)
+    from olp_core.manual_list import manual_welding_list
+
+    ml = manual_welding_list(plan, SeamSet(block="b", classifier="test", seams=[seam]))
+    [part] = ml.seams
+    assert (part.part, part.length_mm, part.y_mm) == ("end", sp.trim_mm[1], 150.0)
+    assert ml.robot_welded_share == round((300.0 - sp.trim_mm[1]) / 300.0, 4)

@@ -82,6 +82,13 @@ class SeamPlan(_Frozen):
     plan was not verified for collisions."""
     attempts: int = 0
     """How many attitudes were tried before this one passed (0: not verified)."""
+    trim_mm: tuple[float, float] = (0.0, 0.0)
+    """The seam's first and last mm (in its forward direction, whatever way the visit
+    runs) the program does not weld: no torch attitude reaches them with the tool's
+    clearances (e.g. the corner where the seam runs into a wall). They go on the
+    manual-welding list."""
+    trim_reason: str | None = None
+    """Why the seam could not be welded whole (its nominal attempt's first problem)."""
     alternative: int = Field(1, ge=1)
     """Which of the simulator's ways to weld the seam from one configuration this is, in
     its order (:meth:`~olp_core.simulate.ProgramSimulator.seam_alternatives`: station

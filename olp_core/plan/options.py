@@ -20,7 +20,13 @@ class TorchWindow(Options):
     work_step_deg: float = Field(7.5, gt=0, description="work angle in steps of, deg")
     travel_window_deg: tuple[float, float] = Field((-5.0, 20.0), description="travel angle (push positive, "
                                                    "drag negative) within, deg")
-    travel_step_deg: float = Field(10.0, gt=0, description="travel angle in steps of, deg")
+    travel_step_deg: float = Field(5.0, gt=0, description="travel angle in steps of, deg")
+    travel_ease_deg: list[float] = Field(default_factory=lambda: [5.0, 10.0], description="each point's own "
+                                         "travel angle (e.g. the lean away from a wall at a seam end) made this "
+                                         "much smaller, tried in turn, deg")
+    trim_mm: list[float] = Field(default_factory=lambda: [10.0, 20.0, 40.0], description="where no attitude "
+                                 "welds a seam whole, leave this much of its start, its end or both to the welders "
+                                 "(the manual-welding list), tried in turn; [] never, mm")
     max_variants: int = Field(16, ge=1, le=2000, description="most attitudes tried per seam visit")
     alternatives: int = Field(3, ge=1, le=100, description="per attitude, most ways to weld the seam from one "
                               "configuration tried (gantry station rule and mode, IK branch and wrist turns)")

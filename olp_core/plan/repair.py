@@ -23,14 +23,14 @@ Units: mm, degrees; collision margins mm.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from olp_core.domain import NeutralProgram, Step
 from olp_core.domain.plan import SeamPlan, SkippedSeam
-from olp_core.plan.torch_variants import TorchVariant, seam_with_variant
+from olp_core.plan.torch_variants import TorchVariant, seam_with_variant, travel_leans_deg
 
 if TYPE_CHECKING:
     from olp_core.domain import Seam
@@ -46,6 +46,10 @@ class VisitAttempt:
     variant: TorchVariant
     alternative: int
     problem: str | None
+    simulated: bool = True
+    """False: refused by the tool filter (:mod:`olp_core.plan.tool_filter`) without a simulation."""
+    any_roll: bool = False
+    """A refusal that holds for every roll of the torch (the nozzle itself is too near)."""
 
 
 @dataclass
@@ -83,8 +87,12 @@ class VisitSweeper:
                 for i in issues]
 
 
-def _torch_problem(problem: str | None, robot: str) -> bool:
-    """Whether an attempt's first problem is the torch's own (body, neck, nozzle) near a plate."""
+def _torch_problem(attempt: VisitAttempt, robot: str) -> bool:
+    """Whether an attempt failed on the torch's own (body, neck, nozzle) near a plate in
+    a way a roll about the wire axis cannot mend."""
+    problem = attempt.problem
+    if not attempt.simulated:
+        return attempt.any_roll
     if not problem or "first: " not in problem:
         return False
     first = problem.split("first: ", 1)[1]
@@ -154,43 +162,86 @@ class _Builder:
         return None
 
     def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_variants: int,
-               max_alternatives: int, max_attempts: int) -> tuple[Any, list[VisitAttempt]]:
+               max_alternatives: int, max_attempts: int, trims: list[tuple[float, float]] = ()
+               ) -> tuple[Any, list[VisitAttempt]]:
         """First at most ``max_variants`` attitudes with the simulator's first way to weld
         them (what a controller choosing by the same rule does), then the attitudes again
         with their next ways. When the nominal attempt fails on the torch itself (its
         nozzle or body near a plate: a roll about the wire axis cannot help) the attitudes
-        that tilt the torch go first."""
+        that tilt the torch go first. An attitude the tool alone cannot weld (its tilt at
+        roll 0, then the roll itself: :mod:`olp_core.plan.tool_filter`) is refused without
+        a simulation. When no whole-seam attitude passes, the same again with the seam's
+        ends left to the welders, ``trims`` (start mm, end mm) in turn."""
         from olp_core.simulate import blocks_of_program
 
         tries: list[VisitAttempt] = []
         later: list[tuple[TorchVariant, Any]] = []
-        queue = list(variants)
         n_var = 0
-        while queue and n_var < max_variants:
-            v = queue.pop(0)
-            n_var += 1
-            if len(tries) >= max_attempts:
-                return None, tries
-            if n_var == 2 and tries and _torch_problem(tries[0].problem, self.robot):
-                queue.sort(key=lambda x: not (x.work_deg or x.travel_deg))  # stable: each group by cost
-            snap = self.pts.mark()
-            _, frag, _, _ = self.visit_steps(seam, v, reversed_)
-            fprog = self.fragment(frag)
-            self.pts.rollback(snap)
-            seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
-            state: dict = {}
-            ways = self.sim.seam_alternatives(seam.id, seam_steps, fprog, self.q, state=state)
-            first = next(ways, None)
-            if first is None:
-                tries.append(VisitAttempt(v, 0, _unweldable(state)))
-                continue
-            kept = self.attempt(seam, v, reversed_, first, tries)
-            if kept is not None:
-                return kept, tries
-            later.append((v, ways))
+        verdicts: dict[TorchVariant, tuple[str | None, bool]] = {}
+        resorted = False
+
+        def simulated() -> int:
+            return sum(1 for t in tries if t.simulated)
+
+        def refused(v: TorchVariant) -> str | None:
+            """The tool's verdict on ``v``: its tilt at roll 0 first (a failure of the
+            nozzle, coaxial with the torch, holds for every roll), then ``v`` itself.
+            Each verdict asked is recorded once."""
+            if self.sweeper is None:
+                return None
+            for key in dict.fromkeys((replace(v, roll_deg=0.0, lift_mm=0.0), replace(v, lift_mm=0.0))):
+                if key not in verdicts:
+                    from olp_core.plan.tool_filter import tool_problem
+
+                    try:
+                        verdicts[key] = tool_problem(self.sweeper.world, self.robot,
+                                                     seam_with_variant(seam, key, reversed_))
+                    except ValueError as exc:
+                        verdicts[key] = (str(exc), True)
+                    why = verdicts[key][0]
+                    if why is not None:
+                        tries.append(VisitAttempt(key, 0, why, simulated=False, any_roll=verdicts[key][1]))
+                why, any_roll = verdicts[key]
+                if why is not None and (any_roll or key.roll_deg == v.roll_deg):
+                    return why
+            return None
+
+        lean = max((abs(a) for a in travel_leans_deg(seam)), default=0.0)
+        ease_step = min((v.ease_deg for v in variants if v.ease_deg > 0), default=0.0)
+        for trim in [(0.0, 0.0), *trims]:
+            queue = [replace(v, trim_start_mm=trim[0], trim_end_mm=trim[1]) for v in variants]
+            if resorted:
+                queue.sort(key=lambda x: not x.tilts)
+            while queue and n_var < max_variants:
+                v = queue.pop(0)
+                if v.ease_deg and v.ease_deg - ease_step >= lean - 0.01:
+                    continue  # a smaller ease already brings every point's travel angle to 0
+                if simulated() >= max_attempts:
+                    return None, tries
+                if not resorted and tries and _torch_problem(tries[0], self.robot):
+                    queue.sort(key=lambda x: not x.tilts)  # stable: each group by cost
+                    resorted = True
+                if refused(v) is not None:
+                    continue
+                n_var += 1
+                snap = self.pts.mark()
+                _, frag, _, _ = self.visit_steps(seam, v, reversed_)
+                fprog = self.fragment(frag)
+                self.pts.rollback(snap)
+                seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
+                state: dict = {}
+                ways = self.sim.seam_alternatives(seam.id, seam_steps, fprog, self.q, state=state)
+                first = next(ways, None)
+                if first is None:
+                    tries.append(VisitAttempt(v, 0, _unweldable(state)))
+                    continue
+                kept = self.attempt(seam, v, reversed_, first, tries)
+                if kept is not None:
+                    return kept, tries
+                later.append((v, ways))
         for v, ways in later:
             for alt in ways:
-                if alt.alternative > max_alternatives or len(tries) >= max_attempts:
+                if alt.alternative > max_alternatives or simulated() >= max_attempts:
                     break
                 kept = self.attempt(seam, v, reversed_, alt, tries)
                 if kept is not None:
@@ -202,19 +253,20 @@ def collision_free_program(
     robot: str, visits: list[tuple["Seam", bool]], o: "PlanOptions", sim: "ProgramSimulator",
     sweeper: VisitSweeper | None, variants: list[TorchVariant], block_name: str, *, boxes=(), rays=None,
     max_variants: int = 24, max_alternatives: int = 4, max_attempts: int = 48,
-    on_seam: Callable[[int, int], None] | None = None,
+    on_seam: Callable[[int, int], None] | None = None, trims: list[tuple[float, float]] = (),
 ) -> RobotRepair:
     """The program of ``robot`` for ``visits`` (seam, reversed) in order, each visit with
     the first of ``variants`` (at most ``max_variants`` of them) and of the simulator's ways to weld it from one
     configuration (:meth:`~olp_core.simulate.ProgramSimulator.seam_alternatives`: station
     rule, gantry mode, IK branch; at most ``max_alternatives`` per variant) that
     ``sweeper`` finds free of collisions (``sweeper`` None: reachability only); at most
-    ``max_attempts`` per visit.
+    ``max_attempts`` per visit. ``trims``: the (start, end) mm of a seam that may be left
+    to the welders, in turn, where no attitude welds it whole (:attr:`SeamPlan.trim_mm`).
 
     ``boxes``/``rays``: the plates for the via heights and touch pairs
     (:func:`olp_core.plan.steps.plan_visit`). Case-3 seams (seed 1) are skipped untried."""
     from olp_core.plan.seam_choice import seam_plan_of_result
-    from olp_core.plan.vias import seam_top_mm
+    from olp_core.plan.vias import obstacle_top_mm, seam_top_mm
     from olp_core.simulate import record_program
 
     b = _Builder(robot, block_name, o, sim, sweeper, boxes, rays)
@@ -227,13 +279,14 @@ def collision_free_program(
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
             report(done, len(visits))
             continue
-        kept, tries = b.search(seam, reversed_, variants, max_variants, max_alternatives, max_attempts)
+        kept, tries = b.search(seam, reversed_, variants, max_variants, max_alternatives, max_attempts, trims)
         out.attempts[seam.id] = tries
         if kept is None:
             nominal = tries[0].problem if tries else "no variant tried"
             out.skipped.append(SkippedSeam(seam=seam.id, robot=robot, reason=(
-                f"no collision-free, reachable way among {len(tries)} tried (torch roll, work and travel angle, "
-                f"via height, gantry station, IK branch); nominal: {nominal}")))
+                f"no collision-free, reachable way among {len(tries)} tried "
+                f"({sum(1 for t in tries if not t.simulated)} refused by the tool's clearance alone; torch roll, "
+                f"work and travel angle, via height, gantry station, IK branch); nominal: {nominal}")))
             report(done, len(visits))
             continue
         v, sv, frag, retreat, touch_problem, res, res_out = kept
@@ -242,8 +295,11 @@ def collision_free_program(
             out.untouched.append(SkippedSeam(seam=seam.id, robot=robot, reason=touch_problem))
         touched = any(st.kind == "touch" for st in frag)
         sp = seam_plan_of_result(res, reversed_, touched)
-        out.seams.append(sp.model_copy(update={"attitude": v.describe(), "attempts": len(tries),
-                                               "alternative": res.alternative}))
+        update: dict[str, Any] = {"attitude": v.describe(), "attempts": len(tries), "alternative": res.alternative}
+        if v.trims:
+            update["trim_mm"] = (v.trim_start_mm, v.trim_end_mm)
+            update["trim_reason"] = tries[0].problem if tries else None
+        out.seams.append(sp.model_copy(update=update))
         b.line = max(res_out["labels"], default=b.line)
         b.q = res_out["q"]
         b.prev = (sv, retreat)
@@ -253,16 +309,26 @@ def collision_free_program(
     if o.motion.home_at_end:
         r = b.prev[1]
         lifts = [0.0, *sorted({float(x) for x in o.via_lifts_mm if x > 0})]
-        for lift in lifts:
+        # up to the via in one joint move, else in joint moves of at most 100 mm straight up
+        # (one long joint move from a corner can swing the torch through a wall), each at
+        # the via heights in turn
+        ways = [(lift, steps_up) for lift in lifts for steps_up in (False, True)]
+        for lift, steps_up in ways:
             snap, mark = b.pts.mark(), b.rec.mark()
-            top = (r.position[0], r.position[1], seam_top_mm(b.prev[0]) + o.clearance_mm + lift)
-            via = b.pts.name(top, r.rpy_deg, "via", None)
-            closing = [Step(kind="move_joint", point=via, speed_pct=o.travel_speed_pct),
-                       Step(kind="home", speed_pct=o.travel_speed_pct)]
+            over = max(seam_top_mm(b.prev[0]), obstacle_top_mm(boxes, r.position, r.position, o.via_corridor_mm))
+            z_top = over + o.clearance_mm + lift
+            heights = [z_top]
+            if steps_up:
+                n = max(1, int(np.ceil((z_top - r.position[2]) / 100.0)))
+                heights = [r.position[2] + (z_top - r.position[2]) * (k + 1) / n for k in range(n)]
+            up = [Step(kind="move_joint", point=b.pts.name((r.position[0], r.position[1], round(z, 3) + 0.0),
+                                                            r.rpy_deg, "via", None), speed_pct=o.travel_speed_pct)
+                  for z in heights]
+            closing = [*up, Step(kind="home", speed_pct=o.travel_speed_pct)]
             res_out = record_program(sim, b.fragment(closing), b.home, b.rec, q0=b.q, after_seam=True,
                                      first_line=b.line)
             hits = sweeper.problems(b.rec, mark, res_out) if sweeper is not None else []
-            if not hits or lift == lifts[-1]:
+            if not hits or (lift, steps_up) == ways[-1]:
                 b.steps.extend(closing)
                 out.closing_problem = f"{len(hits)} collision(s) on the way home, first: {hits[0]}" if hits else None
                 break

@@ -55,7 +55,8 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
     variants = torch_variants(roll_step_deg=w.roll_step_deg, roll_limit_deg=w.roll_limit_deg,
                               work_window_deg=w.work_window_deg, work_step_deg=w.work_step_deg,
                               travel_window_deg=w.travel_window_deg, travel_step_deg=w.travel_step_deg,
-                              lifts_mm=o.via_lifts_mm, max_variants=100_000)  # each visit takes its share
+                              lifts_mm=o.via_lifts_mm, max_variants=100_000, eases_deg=w.travel_ease_deg)  # each visit takes its share
+    trims = [pair for t in sorted({float(x) for x in w.trim_mm if x > 0}) for pair in ((t, 0.0), (0.0, t), (t, t))]
     work = []
     for rs in sequence.robots:
         visits = robot_visits(rs, by_id, names, seams.block)
@@ -69,7 +70,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                                                           o.collision_margin_mm)
         return collision_free_program(robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
                                       max_variants=w.max_variants, max_alternatives=w.alternatives,
-                                      max_attempts=w.max_attempts, on_seam=on_seam)
+                                      max_attempts=w.max_attempts, on_seam=on_seam, trims=trims)
 
     reps = run_per_robot(plan_one, [r for r, *_ in work], o.workers, ctx)
     robots, skipped, untouched = [], [], []

@@ -17,7 +17,9 @@ B-81545EN/01 via that package). Everything else is this module's documented choi
   (a plausible figure for this class of arm; a controller's real value depends on
   payload and the ACC setting).
 - **TCP**: a 22° gooseneck MIG torch: tip at x = −65, y = 0, z = 420 mm from the flange,
-  tool z tilted by P = −22° (tool frame W, P, R = 0, −22, 0 degrees).
+  tool z tilted by P = −22° (tool frame W, P, R = 0, −22, 0 degrees). The torch: a Ø56 body
+  260 mm along the flange axis, a Ø24 gooseneck along the TCP axis to a Ø18 × 60 mm gas
+  nozzle whose face is 15 mm (the contact-tip-to-work distance, bare wire) from the TCP.
 - **Masses** (kg, total ≈ 135 with the torch): base 40, J1 turret 35, upper arm 20,
   elbow 14, forearm 12, wrist 6, flange 1, torch 3; solids are boxes and cylinders that
   bound the links (visual = collision).
@@ -49,6 +51,13 @@ R = math.radians
 TCP_22DEG_TORCH = (-65.0, 0.0, 420.0, 0.0, -22.0, 0.0)
 """The default torch: TCP (x, y, z) mm and (w, p, r) deg relative to the flange."""
 
+NOZZLE_RADIUS_MM = 9.0
+"""Gas nozzle radius (Ø18, within the Ø16–20 of MIG nozzles), mm."""
+NOZZLE_LENGTH_MM = 60.0
+"""Length of the gas nozzle, mm."""
+STICKOUT_MM = 15.0
+"""Contact-tip-to-work distance: bare wire between the nozzle's face and the TCP, mm."""
+
 ACCEL_TIME_S = 0.4
 """Assumed time for each joint to reach its top speed, s (accelerations = speed / this)."""
 
@@ -65,8 +74,19 @@ def _m6ib_spec(name: str, upper_arm_m: float, forearm_m: float, tcp: tuple[float
     a1, a3, d6 = 0.150, 0.100, 0.100
     x_t, y_t, z_t = (c / 1000.0 for c in tcp[:3])
     w_t, p_t, r_t = (R(c) for c in tcp[3:])
+    # the gooseneck runs from the body's end along the TCP axis (which passes through it)
+    # to the gas nozzle; the nozzle ends STICKOUT_MM before the TCP (the bare wire, which
+    # the collision check models itself)
     neck_start = (0.0, 0.0, 0.26)
-    neck_end = (x_t * 0.9 + neck_start[0] * 0.1, 0.0, neck_start[2] + (z_t - neck_start[2]) * 0.9)
+    axis = (x_t - neck_start[0], y_t - neck_start[1], z_t - neck_start[2])
+    length = math.sqrt(sum(a * a for a in axis))
+
+    def on_axis(back_mm: float) -> tuple[float, float, float]:
+        f = 1.0 - back_mm / 1000.0 / length
+        return tuple(n + f * a for n, a in zip(neck_start, axis))  # type: ignore[return-value]
+
+    neck_end = on_axis(STICKOUT_MM + NOZZLE_LENGTH_MM)
+    nozzle_end = on_axis(STICKOUT_MM)
     links = [
         LinkSpec("base_link", 40.0, (Cylinder(0.17, 0.20, (0.0, 0.0, -0.35)),), "yellow"),
         LinkSpec("link_1", 35.0, (Cylinder(0.15, 0.20, (0.0, 0.0, -0.15)),
@@ -78,7 +98,8 @@ def _m6ib_spec(name: str, upper_arm_m: float, forearm_m: float, tcp: tuple[float
         LinkSpec("link_6", 1.0, (cylinder_between((-0.03, 0.0, 0.0), (0.0, 0.0, 0.0), 0.045),), "dark"),
         LinkSpec("flange"),
         LinkSpec("torch", 3.0, (Cylinder(0.028, 0.26, (0.0, 0.0, 0.13)),
-                                cylinder_between(neck_start, neck_end, 0.012)), "dark"),
+                                cylinder_between(neck_start, neck_end, 0.012),
+                                cylinder_between(neck_end, nozzle_end, NOZZLE_RADIUS_MM / 1000.0)), "dark"),
         LinkSpec("tcp"),
     ]
     axes = [(0, 0, 1), (0, 1, 0), (0, -1, 0), (-1, 0, 0), (0, -1, 0), (-1, 0, 0)]
