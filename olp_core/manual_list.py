@@ -175,8 +175,8 @@ def manual_welding_list(plan: "Plan", seams: "SeamSet", block: "Block | None" = 
     share = round(robot / total, 4) if total > 0 else None
     n = len(seams.seams)
     return ManualList(block=seams.block, frame="block" if placement is not None else "world", seams_total=n,
-                      seams_achieved=n - sum(1 for m in out if m.part == "whole"), weld_mm_total=total, weld_mm_robot=robot,
-                      robot_welded_share=share, seams=out)
+                      seams_achieved=n - sum(1 for m in out if m.part == "whole"), weld_mm_total=total,
+                      weld_mm_robot=robot, robot_welded_share=share, seams=out)
 
 
 def manual_csv(ml: ManualList) -> str:
@@ -209,7 +209,8 @@ def manual_markdown(ml: ManualList, job: str) -> str:
         lines.append("No seam to weld by hand: the robot programs weld every seam.")
         return "\n".join(lines) + "\n"
     lines += [f"{len(ml.seams)} seam(s) or seam end(s) to weld by hand, "
-              f"{ml.weld_mm_total - ml.weld_mm_robot:,.1f} mm. Position: the middle of the seam (of a seam end: the end), mm, in {frame}.", "",
+              f"{ml.weld_mm_total - ml.weld_mm_robot:,.1f} mm. Position: the middle of the seam "
+              f"(of a seam end: the end), mm, in {frame}.", "",
               "| seam | joint | plates | length (mm) | x (mm) | y (mm) | z (mm) | position | class | robot | why |",
               "|---|---|---|---:|---:|---:|---:|---|---|---|---|"]
     for s in ml.seams:

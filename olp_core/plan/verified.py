@@ -55,7 +55,8 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
     variants = torch_variants(roll_step_deg=w.roll_step_deg, roll_limit_deg=w.roll_limit_deg,
                               work_window_deg=w.work_window_deg, work_step_deg=w.work_step_deg,
                               travel_window_deg=w.travel_window_deg, travel_step_deg=w.travel_step_deg,
-                              lifts_mm=o.via_lifts_mm, max_variants=100_000, eases_deg=w.travel_ease_deg)  # each visit takes its share
+                              lifts_mm=o.via_lifts_mm, max_variants=100_000,  # each visit takes its share
+                              eases_deg=w.travel_ease_deg)
     trims = [pair for t in sorted({float(x) for x in w.trim_mm if x > 0}) for pair in ((t, 0.0), (0.0, t), (t, t))]
     work = []
     for rs in sequence.robots:
