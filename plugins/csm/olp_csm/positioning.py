@@ -31,6 +31,10 @@ from olp_csm.sampling import (Samples, approach_poses, configurations, preplanne
 from olp_csm.view_model import fit_view_parameters, project
 
 
+MIN_LOCAL_SUPPORT = 4.0
+"""Least summed weight of the samples a camera sees near a target for its weighted update."""
+
+
 @dataclass(frozen=True)
 class CsmSettings:
     """How the estimator works (mm): the operator's sampling volume (x, y, z, half sizes),
@@ -62,6 +66,7 @@ class Target:
     error_xyz_mm: list[float] | None = None
     axis_error_deg: float | None = None
     camera_error_px: float | None = None
+    nominal_error_mm: float | None = None  # the tool sent by the nominal model to the true dot
 
 
 @dataclass
@@ -113,6 +118,9 @@ def surface_at(view, click, spots_mm, toward, st: CsmSettings):
         return (f"{int(near.sum())} located laser spot(s) within {st.surface_radius_mm:g} mm of its ray, "
                 f"{st.min_spots} needed to characterise the surface")
     kind = st.surface_model if near.sum() >= 10 else "plane"
+    spread = np.linalg.svd(pts[near] - pts[near].mean(axis=0), compute_uv=False)[1] / np.sqrt(near.sum())
+    if spread < 0.2 * st.surface_radius_mm:
+        return f"the laser spots near it lie nearly on a line ({spread:.1f} mm across): no surface normal"
     surf = fit_local_surface(pts[near], toward, kind)
     try:
         p, n = intersect_ray(surf, x0, d)
@@ -156,7 +164,9 @@ def position_targets(rig, solver, labels, cameras, clicks_px, polygon_px, polygo
         if cam == polygon_camera and not inside[k]:
             tg.status, tg.reason = "left_out", "outside the operator's polygon"
             continue
-        first = surface_at(views[cam], click, keep, -_view_dir(views[cam]), st)
+        # only spots the clicked camera sees: one hidden behind the surface lies on the same ray
+        visible = {i: p for i, p in keep.items() if spot_seen[cam, i]}
+        first = surface_at(views[cam], click, visible, -_view_dir(views[cam]), st)
         if isinstance(first, str):
             tg.status, tg.reason = "left_out", first
             continue
@@ -172,8 +182,15 @@ def position_targets(rig, solver, labels, cameras, clicks_px, polygon_px, polygo
             pool = base + near
             w = sample_weights(pool, p0, st.weight_radius_mm, st.weight_floor)
             local, _ = fit_all(pool, w, pool_views)
-            near_ids = [i for i, p in keep.items() if np.linalg.norm(p - p0) <= 2.5 * st.surface_radius_mm]
-            relocated = locate_spots(local, spot_uv, spot_seen, near_ids)
+            support = np.array([w[pool.seen[j]].sum() for j in range(len(local))])
+            usable = support >= MIN_LOCAL_SUPPORT
+            if not usable[cam] or usable.sum() < 2:
+                blind = ", ".join(str(j + 1) for j in np.flatnonzero(~usable))
+                second = (f"camera(s) {blind} see too few tool samples near it (weighted update needs "
+                          f"{MIN_LOCAL_SUPPORT:g} full-weight samples per camera, two cameras at least)")
+                break
+            near_ids = [i for i, p in visible.items() if np.linalg.norm(p - p0) <= 2.5 * st.surface_radius_mm]
+            relocated = locate_spots(local, spot_uv, spot_seen & usable[:, None], near_ids)
             second = surface_at(local[cam], click, relocated, -_view_dir(local[cam]), st)
             if isinstance(second, str):
                 break
@@ -234,3 +251,4 @@ def score(rig, solver, tg: Target, dot_mm, dot_normal) -> None:
     uv_tip, _ = rig.cameras[tg.camera].project(tip)
     uv_dot, _ = rig.cameras[tg.camera].project(dot_mm)
     tg.camera_error_px = float(np.linalg.norm(uv_tip[0] - uv_dot[0]))
+    tg.nominal_error_mm = float(np.linalg.norm(rig.to_true(dot_mm)[0] - dot_mm))

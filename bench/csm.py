@@ -1,0 +1,50 @@
+"""Mean positioning error of seed 2's camera-space manipulation on the simulated rig, over
+the 130 dots of the sheet, against pixel noise and the number of cameras (plane and
+curved panel). Prints a table; no lock needed (about 10 s per cell on this machine).
+
+    python bench/csm.py [--quick]      # --quick: plane only, 2 of the noise levels
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+
+def run_cell(solver, surface: str, cameras: int, noise: float, seed: int = 2):
+    from olp_csm.positioning import position_targets
+    from olp_csm.rig import RigSpec, build_rig
+
+    rig = build_rig(RigSpec(seed=seed, surface=surface, cameras=cameras, noise_px=noise))
+    labels, uv, seen = rig.dot_clicks(0)
+    res = position_targets(rig, solver, labels, [0] * len(labels), uv, rig.operator_polygon(0), 0)
+    e = np.array([t.error_mm for t in res.targets if t.status == "ok"])
+    return len(e), len(labels), e
+
+
+def main() -> None:
+    from olp_core.kinematics.solver import RobotSolver
+    from olp_core.plugins import load_plugins
+
+    quick = "--quick" in sys.argv
+    model = load_plugins().registry.get("robot_model", "fanuc_m6ib").impl()
+    solver = RobotSolver(model)
+    noises = (0.0, 0.3) if quick else (0.0, 0.1, 0.3, 0.5, 1.0)
+    surfaces = ("plane",) if quick else ("plane", "curved")
+    print("CSM positioning error over seed 2's 130 dots (rig seed 2, base error 2 mm / 0.2 deg), mm")
+    print(f"{'surface':<8} {'cameras':>7} {'noise px':>8} {'positioned':>10} {'mean':>7} {'std':>7} {'max':>7} "
+          f"{'s':>6}")
+    for surface in surfaces:
+        for cameras in (2, 3):
+            for noise in noises:
+                t0 = time.perf_counter()
+                n, total, e = run_cell(solver, surface, cameras, noise)
+                dt = time.perf_counter() - t0
+                stats = (f"{e.mean():7.3f} {e.std():7.3f} {e.max():7.3f}" if n else f"{'—':>7} {'—':>7} {'—':>7}")
+                print(f"{surface:<8} {cameras:>7} {noise:>8.1f} {f'{n}/{total}':>10} {stats} {dt:6.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
