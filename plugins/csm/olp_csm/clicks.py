@@ -70,8 +70,8 @@ def read_designation(path: str | Path, n_cameras: int) -> Designation:
         if len(cells) != len(HEADER):
             raise CadFileError(f"{len(cells)} values, the header has {len(HEADER)} columns", path=p, line=lineno)
 
-        def col(i: int) -> int:
-            return sum(len(c) + 1 for c in raw.split(",")[:i]) + 1
+        def col(i: int, parts=raw.split(",")) -> int:
+            return sum(len(c) + 1 for c in parts[:i]) + 1
 
         kind, label = cells[0].lower(), cells[1]
         if kind not in ("target", "polygon"):

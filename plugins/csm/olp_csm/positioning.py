@@ -31,6 +31,9 @@ from olp_csm.sampling import (Samples, approach_poses, configurations, preplanne
 from olp_csm.view_model import fit_view_parameters, project
 
 
+MIN_GLOBAL_SAMPLES = 12
+"""Fewest pre-planned tool samples each camera must see for the global view parameters."""
+
 MIN_LOCAL_SUPPORT = 4.0
 """Least summed weight of the samples a camera sees near a target for its weighted update."""
 
@@ -143,6 +146,13 @@ def position_targets(rig, solver, labels, cameras, clicks_px, polygon_px, polygo
     home = solver.home()
     base = take_samples(rig, solver, configurations(solver, preplanned_poses(st.sample_box_mm), home),
                         rig.rng(SAMPLES))
+    for j in range(base.seen.shape[0]):
+        if base.seen[j].sum() < MIN_GLOBAL_SAMPLES:
+            from olp_core.errors import UserInputError
+
+            raise UserInputError(f"camera {j + 1} sees {int(base.seen[j].sum())} of the {len(base)} pre-planned tool "
+                                 f"samples, {MIN_GLOBAL_SAMPLES} needed: the sampling volume "
+                                 f"{st.sample_box_mm} mm must lie in every camera's view")
     views, rms = fit_all(base)
     spot_ids, spot_uv, spot_seen = rig.spot_images()
     n_seen = spot_seen.sum(axis=0)
