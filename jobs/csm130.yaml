@@ -29,12 +29,9 @@ stages:
     use: point-cycle
     options:
       tool_speed_mm_s: 160.0
-      reference:
-        label: "seed 2 Table I, path 21 (35 points; the paper has no 130-point path)"
-        designated_deg: 165.759
-        optimised_deg: 125.969
-        designated_s: 9.679
-        optimised_s: 7.646
+      # no figures: seed 2's Table I has paths of 3-35 points, none of 130; the user order
+      # (the sheet's numbering) is the file order here, and the read stage's section gives it
+      reference: {label: "seed 2 Table I (paths of 3-35 points, none of 130)"}
   - stage: write
     use: fanuc
     options: {process: spot, spot_path: joint, spot: "SD=1,P=1,S=1,ED=1"}

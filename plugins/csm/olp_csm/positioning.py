@@ -176,6 +176,13 @@ def position_targets(rig, solver, labels, cameras, clicks_px, polygon_px, polygo
             continue
         # only spots the clicked camera sees: one hidden behind the surface lies on the same ray
         visible = {i: p for i, p in keep.items() if spot_seen[cam, i]}
+        if cam != polygon_camera:  # where on the surface the click is, tested against the polygon
+            pre = surface_at(views[cam], click, {i: p for i, p in located.items() if spot_seen[cam, i]},
+                             -_view_dir(views[cam]), st)
+            if not isinstance(pre, str) and not inside_polygon(project(views[polygon_camera], pre[0]),
+                                                               polygon_px)[0]:
+                tg.status, tg.reason = "left_out", "outside the operator's polygon"
+                continue
         first = surface_at(views[cam], click, visible, -_view_dir(views[cam]), st)
         if isinstance(first, str):
             tg.status, tg.reason = "left_out", first

@@ -39,6 +39,9 @@ class CsmRigReader(CadReader):
         base_error_deg: float = Field(0.2, ge=0, le=5, description="true base rotation from the nominal model, deg")
         panel_centre_mm: tuple[float, float, float] = Field((1000.0, 0.0, -250.0),
                                                             description="panel centre in the robot base frame, mm")
+        sample_box_mm: tuple[float, float, float, float, float, float] | None = Field(
+            None, description="the pre-planned sampling volume: centre x, y, z and half sizes, mm (default: centred "
+                              "120 mm above panel_centre_mm, half sizes 180, 150, 90)")
         weight_radius_mm: float = Field(25.0, gt=0, description="radius of the weighted update's kernel, mm")
         surface_radius_mm: float = Field(45.0, gt=0, description="spots within this of the click's ray, mm")
         min_spots: int = Field(6, ge=3, description="fewest laser spots that characterise the surface at a target")
@@ -85,8 +88,13 @@ class CsmRigReader(CadReader):
                                    f"{key}={want}", path=inputs.path)
         rig = build_rig(spec)
         solver = RobotSolver(model)
-        settings = CsmSettings(weight_radius_mm=o.weight_radius_mm, surface_radius_mm=o.surface_radius_mm,
-                               min_spots=o.min_spots, surface_model=o.surface_model)
+        cx, cy, cz = o.panel_centre_mm
+        box = tuple(o.sample_box_mm) if o.sample_box_mm is not None else (cx, cy, cz + 120.0, 180.0, 150.0, 90.0)
+        if min(box[3:]) <= 0:
+            raise UserInputError(f"sample_box_mm: the half sizes must be positive, not {box[3:]}")
+        settings = CsmSettings(sample_box_mm=box, weight_radius_mm=o.weight_radius_mm,
+                               surface_radius_mm=o.surface_radius_mm, min_spots=o.min_spots,
+                               surface_model=o.surface_model)
         res = position_targets(rig, solver, des.labels, des.cameras, np.array(des.clicks_px), np.array(des.polygon_px),
                                des.polygon_camera, settings,
                                progress=lambda k, n: ctx.progress("csm: targets", k, n))

@@ -111,3 +111,17 @@ def test_rig_truth_dots_lie_on_the_panel(surface):
     assert np.allclose(np.linalg.norm(normals, axis=1), 1.0)
     # neighbouring dots 20 mm apart along the surface (arc length on the curved panel)
     assert np.linalg.norm(pts[1] - pts[0]) == pytest.approx(20.0, abs=0.01)
+
+
+def test_clicks_on_another_camera_than_the_polygons(solver):
+    rig = build_rig(RigSpec())
+    labels, uv2, _ = rig.dot_clicks(1)  # clicked on camera 2, the polygon drawn on camera 1
+    res = position_targets(rig, solver, [labels[0], labels[64]], [1, 1], uv2[[0, 64]], rig.operator_polygon(0), 0)
+    assert [t.status for t in res.targets] == ["ok", "ok"]
+    assert max(t.error_mm for t in res.targets) < 1.0
+    # a polygon around a corner of the panel only: the centre dot's surface point falls outside it
+    poly1 = rig.operator_polygon(0)
+    corner = np.array([poly1.min(axis=0), poly1.min(axis=0) + [60, 0], poly1.min(axis=0) + [60, 60],
+                       poly1.min(axis=0) + [0, 60]])
+    res = position_targets(rig, solver, [labels[64]], [1], uv2[[64]], corner, 0)
+    assert res.targets[0].status == "left_out" and res.targets[0].reason == "outside the operator's polygon"
