@@ -3,6 +3,9 @@ the 130 dots of the sheet, against pixel noise and the number of cameras (plane 
 curved panel). Prints a table; no lock needed (about 10 s per cell on this machine).
 
     python bench/csm.py [--quick]      # --quick: plane only, 2 of the noise levels
+
+A second table: the error against the cameras' distance (the focal length scaled with it),
+which is the orthographic model's own error against the rig's pinhole cameras.
 """
 
 from __future__ import annotations
@@ -13,11 +16,13 @@ import time
 import numpy as np
 
 
-def run_cell(solver, surface: str, cameras: int, noise: float, seed: int = 2):
+def run_cell(solver, surface: str, cameras: int, noise: float, seed: int = 2, distance_mm: float = 2500.0):
     from olp_csm.positioning import position_targets
     from olp_csm.rig import RigSpec, build_rig
 
-    rig = build_rig(RigSpec(seed=seed, surface=surface, cameras=cameras, noise_px=noise))
+    # the focal length follows the distance: 1.6 px per mm on the panel at every distance
+    rig = build_rig(RigSpec(seed=seed, surface=surface, cameras=cameras, noise_px=noise, camera_distance_mm=distance_mm,
+                            focal_px=1.6 * distance_mm))
     labels, uv, seen = rig.dot_clicks(0)
     res = position_targets(rig, solver, labels, [0] * len(labels), uv, rig.operator_polygon(0), 0)
     e = np.array([t.error_mm for t in res.targets if t.status == "ok"])
@@ -44,6 +49,16 @@ def main() -> None:
                 dt = time.perf_counter() - t0
                 stats = (f"{e.mean():7.3f} {e.std():7.3f} {e.max():7.3f}" if n else f"{'—':>7} {'—':>7} {'—':>7}")
                 print(f"{surface:<8} {cameras:>7} {noise:>8.1f} {f'{n}/{total}':>10} {stats} {dt:6.1f}", flush=True)
+    if quick:
+        return
+    print()
+    print("The orthographic model's own limit: plane, 3 cameras, focal length 1.6 px/mm x distance, mm")
+    print(f"{'distance mm':>11} {'noise px':>8} {'positioned':>10} {'mean':>7} {'std':>7} {'max':>7}")
+    for distance in (1000.0, 1500.0, 2500.0, 4000.0):
+        for noise in (0.0, 0.3):
+            n, total, e = run_cell(solver, "plane", 3, noise, distance_mm=distance)
+            stats = (f"{e.mean():7.3f} {e.std():7.3f} {e.max():7.3f}" if n else f"{'—':>7} {'—':>7} {'—':>7}")
+            print(f"{distance:>11.0f} {noise:>8.1f} {f'{n}/{total}':>10} {stats}", flush=True)
 
 
 if __name__ == "__main__":
