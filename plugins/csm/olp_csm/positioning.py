@@ -212,6 +212,7 @@ def position_targets(rig, solver, labels, cameras, clicks_px, polygon_px, polygo
             if isinstance(second, str):
                 break
             p0, n0, _ = second
+            pool_views = local  # the next pass continues from this update
         if isinstance(second, str):
             tg.status, tg.reason = "left_out", second
             continue

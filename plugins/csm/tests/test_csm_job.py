@@ -116,3 +116,29 @@ def test_the_bundled_designation_is_the_rigs(tmp_path):
     from olp_csm.rig import RigSpec, build_rig
 
     assert dot_designation_text(build_rig(RigSpec(seed=2)), 0) == DOTS.read_text(encoding="utf-8")
+
+
+def test_olp_csm_designate_writes_the_bundled_file_and_images(plugins, tmp_path):
+    from PIL import Image
+
+    from olp_core.cli import build_app
+
+    out = tmp_path / "d.csv"
+    res = CliRunner().invoke(build_app(lambda: plugins),
+                             ["csm", "designate", str(out), "--images", str(tmp_path / "img")])
+    assert res.exit_code == 0, res.output
+    assert out.read_bytes() == DOTS.read_bytes()
+    first = (tmp_path / "img" / "camera1.png").read_bytes()
+    img = Image.open(tmp_path / "img" / "camera1.png").convert("RGB")
+    assert img.size == (640, 480)
+    import numpy as np
+
+    a = np.asarray(img, dtype=int)
+    assert ((a[..., 0] > 200) & (a[..., 1] < 80)).sum() > 300  # laser spots drawn red
+    assert (a.max(axis=2) < 20).sum() > 130  # the dots
+    res = CliRunner().invoke(build_app(lambda: plugins),
+                             ["csm", "designate", str(tmp_path / "e.csv"), "--images", str(tmp_path / "img")])
+    assert (tmp_path / "img" / "camera1.png").read_bytes() == first  # same rig, same bytes
+    bad = CliRunner().invoke(build_app(lambda: plugins), ["csm", "designate", str(tmp_path / "f.csv"),
+                                                          "--camera", "4"])
+    assert bad.exit_code == 2 and "--camera must be 1..3" in bad.output
