@@ -44,7 +44,14 @@ def csm_summary(res, spec) -> dict:
         "spots": {"total": res.spots_total, "unseen": res.spots_unseen, "one_camera": res.spots_one_camera,
                   "outside_polygon": res.spots_outside_polygon, "kept": res.spots_kept},
         "user_order": {"labels": [t.label for t in ok], **joint_travel([t.joints_deg for t in ok])},
+        "targets": [{"label": t.label, "status": t.status, "reason": t.reason,
+                     "error_mm": _r(t.error_mm), "axis_error_deg": _r(t.axis_error_deg),
+                     "camera_error_px": _r(t.camera_error_px), "spots": t.spots} for t in res.targets],
     }
+
+
+def _r(x: float | None) -> float | None:
+    return None if x is None else round(float(x), 4)
 
 
 def targets_csv(res) -> str:
@@ -89,6 +96,10 @@ def report_sections(data: dict) -> list:
         ["user order (designation), joint travel l1 / l2 (deg)",
          f"{data['user_order']['l1_deg']:.3f} / {data['user_order']['l2_deg']:.3f}"],
     ]
+    scored = sorted((t for t in data.get("targets", []) if t["error_mm"] is not None),
+                    key=lambda t: (-t["error_mm"], t["label"]))
+    if scored:
+        rows.append(["largest errors (mm)", ", ".join(f"{t['label']}: {t['error_mm']:.3f}" for t in scored[:5])])
     out = [ReportSection(key="csm_positioning", title="Camera-space manipulation (seed 2 §II) against the rig's truth",
                          table=ReportTable(columns=["", "value"], rows=rows, left=["value"],
                                            caption="the GA's order and its joint travel: the point-cycle check"),

@@ -42,6 +42,7 @@ def test_csm130_through_the_cli(plugins, tmp_path):
     csm = summary["sections"]["csm_positioning"]
     assert csm["targets_designated"] == 130 and csm["targets_positioned"] == 130
     assert csm["error_mm"]["mean"] <= 0.5
+    assert len(csm["targets"]) == 130 and all(t["error_mm"] is not None for t in csm["targets"])
     programs = list((out / "fanuc").glob("*.LS"))
     assert len(programs) == 1
     assert programs[0].read_text(encoding="ascii").count("SPOT[") == 130
