@@ -16,16 +16,20 @@ import time
 import numpy as np
 
 
-def run_cell(solver, surface: str, cameras: int, noise: float, seed: int = 2, distance_mm: float = 2500.0):
+def run_cell(solver, surface: str, cameras: int, noise: float, seed: int = 2, distance_mm: float = 2500.0,
+             droop_deg: float = 0.0, with_nominal: bool = False):
     from olp_csm.positioning import position_targets
     from olp_csm.rig import RigSpec, build_rig
 
     # the focal length follows the distance: 1.6 px per mm on the panel at every distance
     rig = build_rig(RigSpec(seed=seed, surface=surface, cameras=cameras, noise_px=noise, camera_distance_mm=distance_mm,
-                            focal_px=1.6 * distance_mm))
+                            focal_px=1.6 * distance_mm, droop_deg=droop_deg))
     labels, uv, seen = rig.dot_clicks(0)
     res = position_targets(rig, solver, labels, [0] * len(labels), uv, rig.operator_polygon(0), 0)
     e = np.array([t.error_mm for t in res.targets if t.status == "ok"])
+    if with_nominal:
+        return len(e), len(labels), e, np.array([t.nominal_error_mm for t in res.targets if t.status == "ok"
+                                                 and t.nominal_error_mm is not None])
     return len(e), len(labels), e
 
 
@@ -59,6 +63,13 @@ def main() -> None:
             n, total, e = run_cell(solver, "plane", 3, noise, distance_mm=distance)
             stats = (f"{e.mean():7.3f} {e.std():7.3f} {e.max():7.3f}" if n else f"{'—':>7} {'—':>7} {'—':>7}")
             print(f"{distance:>11.0f} {noise:>8.1f} {f'{n}/{total}':>10} {stats}", flush=True)
+    print()
+    print("Link droop (J2/J3 sag, a load change; base error 2 mm / 0.2 deg as above): plane, 3 cameras, 0.3 px, "
+          "mean mm")
+    print(f"{'droop deg':>9} {'positioned':>10} {'CSM':>7} {'nominal model alone':>20}")
+    for droop in (0.0, 0.3, 0.6):
+        n, total, e, nom = run_cell(solver, "plane", 3, 0.3, droop_deg=droop, with_nominal=True)
+        print(f"{droop:>9.1f} {f'{n}/{total}':>10} {e.mean():7.3f} {nom.mean():20.3f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -259,9 +259,8 @@ def _reach_reason(solver, pose, q_near) -> str:
 
 def score(rig, solver, tg: Target, dot_mm, dot_normal) -> None:
     """Fill the target's errors against the rig's truth."""
-    t = solver.kin.tcp_pose(tg.joints_deg)
-    tip = rig.to_true(t[:3, 3])[0]
-    axis = rig.true_from_nominal[:3, :3] @ t[:3, 2]
+    t = rig.true_tcp_pose(solver.kin, tg.joints_deg)
+    tip, axis = t[:3, 3], t[:3, 2]
     e = tip - dot_mm
     tg.error_mm = float(np.linalg.norm(e))
     tg.error_xyz_mm = [float(v) for v in e]
@@ -269,4 +268,16 @@ def score(rig, solver, tg: Target, dot_mm, dot_normal) -> None:
     uv_tip, _ = rig.cameras[tg.camera].project(tip)
     uv_dot, _ = rig.cameras[tg.camera].project(dot_mm)
     tg.camera_error_px = float(np.linalg.norm(uv_tip[0] - uv_dot[0]))
-    tg.nominal_error_mm = float(np.linalg.norm(rig.to_true(dot_mm)[0] - dot_mm))
+    tg.nominal_error_mm = nominal_model_error_mm(rig, solver, dot_mm, dot_normal, tg.joints_deg)
+
+
+def nominal_model_error_mm(rig, solver, dot_mm, dot_normal, q_near) -> float | None:
+    """How far the tool truly lands when the nominal model alone is sent to the dot's true
+    pose (an off-line program without vision); None when that pose is out of reach."""
+    from olp_core.errors import UnreachableError
+
+    try:
+        q = solver.solve(surface_frame(dot_mm, dot_normal), q_near).best
+    except UnreachableError:
+        return None
+    return float(np.linalg.norm(rig.true_tcp_pose(solver.kin, q)[:3, 3] - dot_mm))

@@ -37,6 +37,7 @@ class CsmRigReader(CadReader):
         noise_px: float = Field(0.3, ge=0, le=10, description="image noise of every observation, px (1 sigma)")
         base_error_mm: float = Field(2.0, ge=0, le=50, description="true base offset from the nominal model, mm")
         base_error_deg: float = Field(0.2, ge=0, le=5, description="true base rotation from the nominal model, deg")
+        droop_deg: float = Field(0.0, ge=0, le=5, description="true J2/J3 sag under gravity at full reach, deg")
         panel_centre_mm: tuple[float, float, float] = Field((1000.0, 0.0, -250.0),
                                                             description="panel centre in the robot base frame, mm")
         sample_box_mm: tuple[float, float, float, float, float, float] | None = Field(
@@ -55,7 +56,7 @@ class CsmRigReader(CadReader):
 
         o = self.options
         return RigSpec(seed=o.rig_seed, surface=o.surface, cameras=o.cameras, noise_px=o.noise_px,
-                       base_error_mm=o.base_error_mm, base_error_deg=o.base_error_deg,
+                       base_error_mm=o.base_error_mm, base_error_deg=o.base_error_deg, droop_deg=o.droop_deg,
                        panel_centre_mm=tuple(o.panel_centre_mm))
 
     def run(self, inputs: "ReadInputs", ctx: "StageContext | None" = None) -> "Block":

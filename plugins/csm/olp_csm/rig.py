@@ -51,6 +51,7 @@ class RigSpec:
     click_noise_px: float | None = None  # default: noise_px
     base_error_mm: float = 2.0
     base_error_deg: float = 0.2
+    droop_deg: float = 0.0  # link compliance: J2, J3 sag this much at full reach (see Rig.true_joints)
     panel_centre_mm: tuple[float, float, float] = (1000.0, 0.0, -250.0)
     camera_distance_mm: float = 2500.0
     focal_px: float = 4000.0
@@ -90,6 +91,22 @@ class Rig:
         """Rig (true) positions (k, 3) of points given in the nominal model's base frame."""
         p = np.asarray(nominal_mm, float).reshape(-1, 3)
         return p @ self.true_from_nominal[:3, :3].T + self.true_from_nominal[:3, 3]
+
+    def true_joints(self, q_deg) -> np.ndarray:
+        """The joint angles the arm truly takes when commanded ``q_deg`` (FANUC degrees): J2
+        and J3 sag under gravity by ``droop_deg`` × a gravity factor (J2: the sine of the upper
+        arm's lean from vertical; J3: the cosine of the forearm's angle from horizontal). A
+        plausible compliance model, not a measured one; 0 by default."""
+        q = np.array(q_deg, float)
+        d = self.spec.droop_deg
+        if d:
+            q[1] += d * np.sin(np.radians(q[1]))
+            q[2] -= d * np.cos(np.radians(q[2]))
+        return q
+
+    def true_tcp_pose(self, kin, q_deg) -> np.ndarray:
+        """Where the TCP truly is (4×4, mm, the rig's true frame) at the commanded ``q_deg``."""
+        return self.true_from_nominal @ kin.tcp_pose(self.true_joints(q_deg))
 
     # ------------------------------------------------------------------ observations
     def observe(self, true_mm, stream: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

@@ -96,12 +96,14 @@ def take_samples(rig, solver, qs, stream) -> Samples:
     """Move the robot to configurations ``qs`` and image its cues: nominal positions by
     the forward kinematics, images by the rig's cameras (of where the cues truly are)."""
     cues = rig.cues_tcp_mm
-    nominal = []
+    nominal, true = [], []
     for q in qs:
         t = solver.kin.tcp_pose(q)
         nominal.append(cues @ t[:3, :3].T + t[:3, 3])
+        tt = rig.true_tcp_pose(solver.kin, q)
+        true.append(cues @ tt[:3, :3].T + tt[:3, 3])
     nom = np.vstack(nominal) if nominal else np.zeros((0, 3))
-    uv, seen = rig.observe(rig.to_true(nom), stream)
+    uv, seen = rig.observe(np.vstack(true) if true else nom, stream)
     return Samples(nom, uv, seen)
 
 

@@ -30,7 +30,7 @@ def csm_summary(res, spec) -> dict:
     ok = [t for t in res.targets if t.status == "ok"]
     return {
         "rig": {"seed": spec.seed, "surface": spec.surface, "cameras": spec.cameras, "noise_px": spec.noise_px,
-                "base_error_mm": spec.base_error_mm, "base_error_deg": spec.base_error_deg,
+                "base_error_mm": spec.base_error_mm, "base_error_deg": spec.base_error_deg, "droop_deg": spec.droop_deg,
                 "camera_distance_mm": spec.camera_distance_mm, "focal_px": spec.focal_px},
         "targets_designated": len(res.targets), "targets_positioned": len(ok),
         "left_out": [{"label": t.label, "reason": t.reason} for t in res.targets if t.status != "ok"],
@@ -83,7 +83,8 @@ def report_sections(data: dict) -> list:
     sp = data["spots"]
     rows = [
         ["rig", f"seed {rig['seed']}, {rig['surface']}, {rig['cameras']} cameras, {rig['noise_px']:g} px noise, "
-                f"base error {rig['base_error_mm']:g} mm / {rig['base_error_deg']:g} deg"],
+                f"base error {rig['base_error_mm']:g} mm / {rig['base_error_deg']:g} deg"
+                + (f", J2/J3 droop {rig['droop_deg']:g} deg" if rig.get("droop_deg") else "")],
         ["targets positioned", f"{data['targets_positioned']} of {data['targets_designated']}"],
         ["positioning error mean / std / max (mm)", _fmt(data["error_mm"])],
         ["tool axis vs true normal mean / std / max (deg)", _fmt(data["axis_error_deg"])],

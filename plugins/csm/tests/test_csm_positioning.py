@@ -34,6 +34,15 @@ def test_positions_the_dots_within_half_a_millimetre_at_0_3_px(solver):
     assert all(not solver.kin.limit_violations(t.joints_deg) for t in ok)
 
 
+def test_link_droop_is_compensated_the_nominal_model_is_not(solver):
+    # the arm truly sags 0.3° on J2/J3 (a load change): CSM's samples see it, the nominal model does not
+    _, res = run(solver, RigSpec(noise_px=0.3, droop_deg=0.3, base_error_mm=0.0, base_error_deg=0.0))
+    ok = [t for t in res.targets if t.status == "ok"]
+    assert len(ok) == len(SOME)
+    assert np.mean([t.error_mm for t in ok]) < 0.5
+    assert np.mean([t.nominal_error_mm for t in ok]) > 2.0
+
+
 def test_noise_free_error_is_the_orthographic_models_own(solver):
     _, res = run(solver, RigSpec(noise_px=0.0))
     err = np.array([t.error_mm for t in res.targets])
