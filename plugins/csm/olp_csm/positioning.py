@@ -28,7 +28,7 @@ from olp_csm.polygon import inside_polygon
 from olp_csm.rig import APPROACH, SAMPLES
 from olp_csm.sampling import (Samples, approach_poses, configurations, preplanned_poses, sample_weights,
                               take_samples)
-from olp_csm.view_model import fit_view_parameters, project
+from olp_csm.view_model import CoplanarSamplesError, fit_view_parameters, project
 
 
 MIN_GLOBAL_SAMPLES = 12
@@ -104,7 +104,10 @@ def locate_spots(views, image_px, seen, subset) -> dict[int, np.ndarray]:
     for i in subset:
         cams = np.flatnonzero(seen[:, i])
         if len(cams) >= 2:
-            out[i], _ = locate_spot(views[cams], image_px[cams, i])
+            try:
+                out[i], _ = locate_spot(views[cams], image_px[cams, i])
+            except ValueError:  # the cameras that see it look along one direction: no position
+                continue
     return out
 
 
@@ -153,7 +156,12 @@ def position_targets(rig, solver, labels, cameras, clicks_px, polygon_px, polygo
             raise UserInputError(f"camera {j + 1} sees {int(base.seen[j].sum())} of the {len(base)} pre-planned tool "
                                  f"samples, {MIN_GLOBAL_SAMPLES} needed: the sampling volume "
                                  f"{st.sample_box_mm} mm must lie in every camera's view")
-    views, rms = fit_all(base)
+    try:
+        views, rms = fit_all(base)
+    except CoplanarSamplesError as exc:
+        from olp_core.errors import UserInputError
+
+        raise UserInputError(f"the pre-planned samples (sample_box_mm {st.sample_box_mm}): {exc}") from None
     spot_ids, spot_uv, spot_seen = rig.spot_images()
     n_seen = spot_seen.sum(axis=0)
     one = [spot_ids[i] for i in np.flatnonzero(n_seen == 1)]

@@ -134,3 +134,4 @@ def test_clicks_on_another_camera_than_the_polygons(solver):
                        poly1.min(axis=0) + [0, 60]])
     res = position_targets(rig, solver, [labels[64]], [1], uv2[[64]], corner, 0)
     assert res.targets[0].status == "left_out" and res.targets[0].reason == "outside the operator's polygon"
+
