@@ -143,3 +143,30 @@ def test_olp_csm_designate_writes_the_bundled_file_and_images(plugins, tmp_path)
     bad = CliRunner().invoke(build_app(lambda: plugins), ["csm", "designate", str(tmp_path / "f.csv"),
                                                           "--camera", "4"])
     assert bad.exit_code == 2 and "--camera must be 1..3" in bad.output
+
+
+def test_report_sections_name_every_left_out_target_and_count_the_spots():
+    from olp_csm.summary import LIST_AT_MOST, report_sections
+
+    stats = {"n": 2, "mean": 0.3, "std": 0.1, "max": 0.4}
+    data = {
+        "rig": {"seed": 2, "surface": "plane", "cameras": 2, "noise_px": 0.3, "base_error_mm": 2.0,
+                "base_error_deg": 0.2, "droop_deg": 0.0},
+        "targets_designated": 3, "targets_positioned": 2,
+        "left_out": [{"label": "9", "reason": "out of the arm's reach: no inverse-kinematics solution"}],
+        "error_mm": stats, "axis_error_deg": stats, "camera_error_px": stats, "eq3_residual_px": stats,
+        "nominal_model_error_mm": stats, "global_view_rms_px": [9.5, 8.25], "tool_samples": 192,
+        "spots": {"total": 588, "unseen": 10, "one_camera": [f"A1-1-{i}" for i in range(1, 16)],
+                  "outside_polygon": 30, "kept": 400},
+        "user_order": {"labels": ["1", "2"], "l1_deg": 12.5, "l2_deg": 8.25},
+        "targets": [{"label": "1", "error_mm": 0.2}, {"label": "2", "error_mm": 0.4}],
+    }
+    main, left = report_sections(data)
+    cells = dict((r[0], r[1]) for r in main.table.rows)
+    assert cells["targets positioned"] == "2 of 3"
+    assert cells["positioning error mean / std / max (mm)"] == "0.300 / 0.100 / 0.400"
+    assert cells["user order (designation), joint travel l1 / l2 (deg)"] == "12.500 / 8.250"
+    assert cells["largest errors (mm)"] == "2: 0.400, 1: 0.200"
+    assert left.lines[0] == "target 9: left out: out of the arm's reach: no inverse-kinematics solution"
+    assert left.lines[1].startswith("15 laser spot(s) seen by one camera only, not located (eq. 2 needs two): A1-1-1")
+    assert left.lines[1].endswith(f"and {15 - LIST_AT_MOST} more")
