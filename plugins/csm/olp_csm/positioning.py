@@ -9,7 +9,8 @@ configurations, each scored against the rig's truth.
    click's ray meets the surface fitted to the spots near it (a first estimate P0); the
    robot approaches P0 (8 sample poses), the view parameters are refitted with weights
    toward P0 (the weighted update), the spots near the target are located again with
-   them and the surface and the ray give P and its normal; D and eq. (3) give Θ.
+   them and the surface and the ray give P and its normal (two passes, each centred on the
+   last P); D and eq. (3) give Θ.
    Too few spots near the ray, or no reachable configuration → left out, with the reason.
 4. Truth: where the tool truly goes at Θ (the true base, not the nominal one) against the
    dot's true centre (mm), the tool axis against the true normal (deg), and the tip's true

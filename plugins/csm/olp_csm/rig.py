@@ -3,7 +3,7 @@
 What is in it (mm and degrees; the rig's true frame is the robot's true base frame):
 
 - 2 or 3 :class:`~olp_csm.pinhole.PinholeCamera` s (640 × 480 px, the DT3155's RS-170
-  format; focal length 1,800 px; radial distortion k1, k2; 1.5 m from the panel) looking
+  format; focal length 4,000 px; radial distortion k1, k2; 2.5 m from the panel) looking
   at the panel from three sides;
 - a :class:`~olp_csm.surfaces.Panel` (flat, or curved with a 600 mm radius) on a floor,
   and seed 2's 10 × 13 dot sheet on it (20 mm pitch);
@@ -13,7 +13,8 @@ What is in it (mm and degrees; the rig's true frame is the robot's true base fra
 - visual features ("cues") on the FANUC's tool, at fixed offsets in the TCP frame;
 - the robot's **true** base differs from the nominal model's by a rigid error
   (``base_error_mm``, ``base_error_deg``): the estimator sees only images and the
-  nominal kinematics, as on a real, uncalibrated cell;
+  nominal kinematics, as on a real, uncalibrated cell; optionally J2 and J3 also sag
+  (``droop_deg``, :meth:`Rig.true_joints`), seed 2's load change;
 - pixel noise (Gaussian, ``noise_px`` per axis) on every observation, and on the
   operator's clicks (``click_noise_px``).
 

@@ -4,7 +4,7 @@ the forward kinematics beside their images in every camera.
 - :func:`preplanned_poses`: the operator's pre-planned poses over a 3-D volume (a
   4 × 4 × 3 grid, tool pointing down, tilted ±8° in turn): the samples of the first,
   global estimate of the view parameters;
-- :func:`approach_poses`: 8 poses the robot takes on its way to one target, 30–90 mm
+- :func:`approach_poses`: 8 poses the robot takes on its way to one target, 3–20 mm
   above it and up to 25 mm beside it: the samples that the weighted update adds near the
   target (seed 2: the view parameters are "continuously updated").
 
@@ -66,8 +66,8 @@ def preplanned_poses(box_mm) -> list[np.ndarray]:
 
 
 def approach_poses(target_mm, frame_rotation) -> list[np.ndarray]:
-    """8 poses near a target: heights 30, 60, 90 mm along the surface normal (minus the
-    frame's z), up to 25 mm beside it, the tool in the target's orientation tilted ±6°."""
+    """8 poses near a target: heights 3–20 mm along the surface normal (minus the
+    frame's z), up to 25 mm beside it, the tool in the target's orientation tilted up to ±6°."""
     r = np.asarray(frame_rotation, float)
     normal = -r[:, 2]
     ex, ey = r[:, 0], r[:, 1]
