@@ -174,3 +174,29 @@ def test_a_fillet_running_into_a_wall_leaves_its_corner_to_the_welders(tmp_path)
     [part] = ml.seams
     assert (part.part, part.length_mm, part.y_mm) == ("end", sp.trim_mm[1], 150.0)
     assert ml.robot_welded_share == round((300.0 - sp.trim_mm[1]) / 300.0, 4)
+
+
+def test_two_robots_that_would_meet_leave_one_seam_to_the_welders(tmp_path):
+    # two arms side by side, 1.2 m apart, weld two seams that end 40 mm from each other at
+    # the same time: their wrists would meet; the verified plan leaves one seam out
+    # (robot–robot clearance 25 mm) and the check finds the robots apart
+    cell = Cell(robots=[RobotMount(name="R1", model="fanuc_m6ib", base=(0.0, 0.0, 450.0, 0.0)),
+                        RobotMount(name="R2", model="fanuc_m6ib", base=(0.0, 1200.0, 450.0, 0.0))])
+    block = Block(name="b", geometry=BlockGeometry(meshes=[_box("FLOOR", (450.0, -2000.0, -20.0),
+                                                                (1550.0, 3000.0, 0.0))]))
+    s1 = _seam("W-1", (900.0, 480.0, 0.0), (900.0, 580.0, 0.0))
+    s2 = _seam("W-2", (900.0, 720.0, 0.0), (900.0, 620.0, 0.0))
+    ss = SeamSet(block="b", classifier="test", seams=[s1, s2])
+    seq = Sequence(sequencer="test", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam="W-1")]),
+                                             RobotSequence(robot="R2", visits=[SeamVisit(seam="W-2")])])
+    ctx = StageContext(cell=cell, out_dir=tmp_path, plugins=load_plugins())
+    nominal = StandardPlanner(StandardPlanner.Options(touch=False)).run(PlanInputs(block, ss, seq), ctx)
+    nominal_check = KinematicChecker(KinematicChecker.Options(trajectory="none")).run(
+        CheckInputs(block, ss, seq, nominal), ctx)
+    assert any(c.reason == "robot_collision" for r in nominal_check.robots for c in r.collisions)
+    plan = StandardPlanner(StandardPlanner.Options(touch=False, verify=True)).run(PlanInputs(block, ss, seq), ctx)
+    [skip] = plan.skipped
+    assert skip.seam in ("W-1", "W-2") and "than the robot–robot clearance" in skip.reason
+    assert set(_kept(plan)) == {"W-1", "W-2"} - {skip.seam}
+    check = KinematicChecker(KinematicChecker.Options(trajectory="none")).run(CheckInputs(block, ss, seq, plan), ctx)
+    assert [c for r in check.robots for c in r.collisions] == []

@@ -62,6 +62,10 @@ class RobotRepair:
     untouched: list[SkippedSeam] = field(default_factory=list)
     attempts: dict[str, list[VisitAttempt]] = field(default_factory=dict)
     closing_problem: str | None = None
+    trajectory: Any = None
+    """The program's 16 ms samples as the check stage records them (a SampledTrajectory), or None."""
+    labels: dict[int, tuple] = field(default_factory=dict)
+    """Program line → (seam, motion), as the check stage labels its samples."""
 
 
 class VisitSweeper:
@@ -125,6 +129,7 @@ class _Builder:
         self.home = np.asarray(sim.solver.home(), float)
         self.rec = TrajectoryRecorder(self.home)
         first = record_program(sim, self.fragment(list(self.steps)), self.home, self.rec)
+        self.labels: dict[int, tuple] = dict(first["labels"])
         self.line = max(first["labels"], default=0)
         self.q = first["q"]
         self.prev: tuple["Seam", "TeachingPoint"] | None = None
@@ -301,6 +306,7 @@ def collision_free_program(
             update["trim_reason"] = tries[0].problem if tries else None
         out.seams.append(sp.model_copy(update=update))
         b.line = max(res_out["labels"], default=b.line)
+        b.labels.update(res_out["labels"])
         b.q = res_out["q"]
         b.prev = (sv, retreat)
         report(done, len(visits))
@@ -330,9 +336,13 @@ def collision_free_program(
             hits = sweeper.problems(b.rec, mark, res_out) if sweeper is not None else []
             if not hits or (lift, steps_up) == ways[-1]:
                 b.steps.extend(closing)
+                b.labels.update(res_out["labels"])
                 out.closing_problem = f"{len(hits)} collision(s) on the way home, first: {hits[0]}" if hits else None
                 break
             b.rec.rollback(mark)
             b.pts.rollback(snap)
     out.program = NeutralProgram(name=b.name, robot=robot, block=block_name, points=b.pts.points, steps=b.steps)
+    if sweeper is not None:
+        out.trajectory = b.rec.sampled(robot, sweeper.model, sim.solver.kin)
+        out.labels = dict(b.labels)
     return out

@@ -6,7 +6,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from olp_core.domain.plan import Plan, RobotPlan
+from olp_core.domain.plan import Plan, RobotPlan, SkippedSeam
+
+ROBOT_CONFLICT_ROUNDS = 3
+"""How often robots are planned again without the seams where they would meet."""
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
@@ -64,8 +67,11 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
         mount = cell.robot(rs.robot)
         work.append((rs.robot, mount, ctx.robot_model(mount.model), visits))
 
+    dropped: dict[str, dict[str, str]] = {r: {} for r, *_ in work}  # robot → seam → why (robot–robot)
+
     def plan_one(i: int, on_seam) -> "RobotRepair":
         robot, mount, model, visits = work[i]
+        visits = [(s, rev) for s, rev in visits if s.id not in dropped[robot]]
         sim = robot_simulator(model, mount, cell, o.motion, by_id)
         sweeper = None if world is None else VisitSweeper(world, robot, sim.solver.kin, mount.model,
                                                           o.collision_margin_mm)
@@ -73,7 +79,29 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                                       max_variants=w.max_variants, max_alternatives=w.alternatives,
                                       max_attempts=w.max_attempts, on_seam=on_seam, trims=trims)
 
-    reps = run_per_robot(plan_one, [r for r, *_ in work], o.workers, ctx)
+    order = [r for r, *_ in work]
+    reps = dict(zip(order, run_per_robot(plan_one, order, o.workers, ctx)))
+    if world is not None and world.options.robot_robot:
+        from olp_core.plan.robot_conflicts import conflicting_seams
+
+        for _ in range(ROBOT_CONFLICT_ROUNDS):
+            conflicts = conflicting_seams(world, reps, o.collision_margin_mm)
+            if not conflicts:
+                break
+            again = sorted(conflicts, key=order.index)
+            for r in again:
+                dropped[r].update(conflicts[r])
+            idx = [order.index(r) for r in again]
+            reps.update(zip(again, run_per_robot(lambda j, on_seam, idx=idx: plan_one(idx[j], on_seam), again,
+                                                 o.workers, ctx)))
+        else:
+            if conflicting_seams(world, reps, o.collision_margin_mm):
+                ctx.warn(f"plan: robots still come nearer each other than their clearance after "
+                         f"{ROBOT_CONFLICT_ROUNDS} rounds of leaving seams out; the check stage reports where")
+    for r in order:
+        for seam, why in dropped[r].items():
+            reps[r].skipped.append(SkippedSeam(seam=seam, robot=r, reason=why))
+    reps = [reps[r] for r in order]
     robots, skipped, untouched = [], [], []
     for (robot, *_), rep in zip(work, reps):
         for s in rep.skipped:
