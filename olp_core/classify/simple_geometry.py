@@ -84,6 +84,9 @@ class SimpleGeometryOptions(Options):
     open_side_check: bool = Field(
         default=True, description="drop an eq. 8/9 torch whose horizontal part points the other way than the "
                                   "carried CAD torch (into the plate from its closed side)")
+    split_at_zones: bool = Field(
+        default=True, description="split a straight seam that crosses the border between two robots' zones "
+                                  "there, into two passes each welded by its zone's robot (ids <id>/1, <id>/2)")
     scallop_torch: bool = Field(
         default=True, description="scallops get one downward torch per arc (false: carry the CAD torch)")
     vertical_codes: list[str] = Field(
@@ -133,4 +136,9 @@ class SimpleGeometryClassifier(GeometryClassifier):
         """
         from olp_core.classify._build import seams_from_block
 
-        return seams_from_block(inputs.block, ctx.cell.placement, self.options, classifier="simple-geometry")
+        out = seams_from_block(inputs.block, ctx.cell.placement, self.options, classifier="simple-geometry")
+        if self.options.split_at_zones:
+            from olp_core.classify.zone_split import split_at_zone_borders
+
+            out = out.model_copy(update={"seams": split_at_zone_borders(out.seams, ctx.cell)})
+        return out
