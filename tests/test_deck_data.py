@@ -269,14 +269,37 @@ def test_weld_points_lie_on_their_joint_parts(wld, block):
 # --------------------------------------------------------------------------- the classifier on it
 @pytest.fixture(scope="module")
 def seams(block):
-    """The job's classify stage: simple-geometry with its default options, the job's cell."""
+    """The job's classify stage: simple-geometry with its default options, the job's cell, one
+    seam per weld (the split at the zone borders left out: see the next test)."""
     from olp_core.classify.simple_geometry import SimpleGeometryClassifier
     from olp_core.context import StageContext
     from olp_core.jobs import load_job
 
     cell = load_job(REPO / "jobs" / "deck.yaml").job.cell
-    clf = SimpleGeometryClassifier(SimpleGeometryClassifier.Options())
+    clf = SimpleGeometryClassifier(SimpleGeometryClassifier.Options(split_at_zones=False))
     return clf.classify(block, StageContext(cell=cell, out_dir=REPO / "nonexistent")).seams
+
+
+def test_the_longitudinals_crossing_a_zone_border_are_split_there(block, seams):
+    """With the default options the 20 straight welds that cross a border between two robots'
+    zones (x = 3400 and 5800 mm) become one pass per zone, their lengths summing to the weld's."""
+    from olp_core.classify.simple_geometry import SimpleGeometryClassifier
+    from olp_core.context import StageContext
+    from olp_core.jobs import load_job
+
+    cell = load_job(REPO / "jobs" / "deck.yaml").job.cell
+    split = SimpleGeometryClassifier(SimpleGeometryClassifier.Options()).classify(
+        block, StageContext(cell=cell, out_dir=REPO / "nonexistent")).seams
+    parts = [s for s in split if "/" in s.id]
+    whole = {s.id: s for s in seams}
+    assert len(split) == 196 and len(parts) == 40 and len({p.id.split("/")[0] for p in parts}) == 20
+    for sid in {p.id.split("/")[0] for p in parts}:
+        mine = [p for p in parts if p.id.split("/")[0] == sid]
+        assert sum(p.length_mm for p in mine) == pytest.approx(whole[sid].length_mm, abs=0.01)
+        # each part lies in one zone: its ends on one side of a border, or on it
+        for p in mine:
+            xs = sorted((p.points[0].position[0], p.points[-1].position[0]))
+            assert not any(xs[0] < b < xs[1] for b in (3400.0, 5800.0))
 
 
 def test_classifier_counts_match_the_files_own_kinds(wld, seams):

@@ -36,13 +36,15 @@ def test_deck_runs_every_stage_and_programs_every_robot(deck_run):
     for stage in STAGES:
         assert (out / "artifacts" / f"{stage}.json").is_file()
     assert summary["block"]["welds"] == 176 and summary["block"]["plates"] == 29
-    assert summary["seams"]["count"] == 176
-    assert summary["seams"]["by_class"] == {"hole": 2, "horizontal_line": 113, "scallop": 16,
+    # 176 welds; the 20 straight ones crossing a zone border (longitudinals) are split there
+    # into one pass per zone: 196 seams
+    assert summary["seams"]["count"] == 196
+    assert summary["seams"]["by_class"] == {"hole": 2, "horizontal_line": 133, "scallop": 16,
                                             "vertical_line": 45}
-    assert summary["seams"]["by_case"] == {"1": 6, "none": 170}
+    assert summary["seams"]["by_case"] == {"1": 6, "none": 190}
     # every seam goes to a robot or is listed as left out, with a reason
     planned = sum(r["seams"] for r in summary["plan"]["robots"].values())
-    assert planned + len(summary["plan"]["skipped"]) == 176
+    assert planned + len(summary["plan"]["skipped"]) == 196
     assert all(x for x in summary["plan"]["skipped"])
     assert len([p for p in summary["programs"] if p.endswith(".pgm")]) == 3
 

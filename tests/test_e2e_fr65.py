@@ -50,9 +50,12 @@ def test_fr65_exit_status_is_honest(fr65_run):
         if hits:
             assert f"check (kinematic): {hits:,} collision(s)" in last
         assert summary["problems"]["count"] >= hits + unreachable + len(stopped)
-    # the manual-welding list: the seams no program welds, and the share of the weld length robots weld
-    assert summary["seams_total"] == 138
-    assert summary["seams_achieved"] == 138 - len(summary["manual_welding"])
+    # the manual-welding list: the seams no program welds (and the seam ends a program leaves
+    # to the welders), and the share of the weld length robots weld; the 138 welds of the CAD
+    # file, with the 7 that cross a zone border split in two passes, are 145 seams
+    assert summary["seams_total"] == summary["seams"]["count"] == 145
+    whole = [m for m in summary["manual_welding"] if m["part"] == "whole"]
+    assert summary["seams_achieved"] == 145 - len(whole)
     assert 0.0 <= summary["robot_welded_share"] <= 1.0
     assert (out / "manual_welding.csv").read_text().count("\n") == 1 + len(summary["manual_welding"])
 
@@ -61,8 +64,8 @@ def test_fr65_exit_status_is_honest(fr65_run):
 def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     out, summary, _ = fr65_run
     assert summary["job"] == "fr65"
-    assert summary["seams"]["count"] == 138
-    assert sum(summary["seams"]["by_class"].values()) == 138
+    assert summary["seams"]["count"] == 145  # 138 welds, 7 split at a zone border
+    assert sum(summary["seams"]["by_class"].values()) == 145
     assert set(summary["seams"]["by_class"]) == {"horizontal_line", "horizontal_curve", "vertical_line",
                                                  "scallop", "hole"}
     assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "plan", "check", "write",
@@ -74,7 +77,8 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert len(pgms) == 3  # one program triple per robot
     for p in summary["programs"]:
         assert (out / p).is_file()
-    assert sum(r["seams"] for r in summary["robots"]) + len(summary["manual_welding"]) == 138
+    whole = [m for m in summary["manual_welding"] if m["part"] == "whole"]
+    assert sum(r["seams"] for r in summary["robots"]) + len(whole) == 145
 
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)
