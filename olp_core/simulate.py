@@ -14,6 +14,8 @@ Everything a plugin needs to move a robot exactly as the checker does lives here
 - :func:`record_program`, :func:`blocks_of_program`, :func:`pose_of_point`,
   :func:`tcp_poses_of_samples`, :data:`CONTACT_KINDS`, :class:`SeamResult` — simulating
   a neutral program into a :class:`~olp_core.motion.planner.TrajectoryRecorder`;
+- :func:`point_configurations` — the configuration the simulation reaches at each point of
+  a program (what a writer whose language carries configurations writes);
 - :func:`collision_probe` — a :class:`CollisionProbe`: collisions and clearances of one
   robot with a block (and itself) at one configuration or along a path;
 - :class:`~olp_core.collision.clearance.Clearances` — minimum clearances per body (mm);
@@ -49,15 +51,15 @@ from olp_core.kinematics.solver import RobotSolver
 from olp_core.motion.trajectory import INTERPOLATION_S, SAMPLE_S
 
 if TYPE_CHECKING:
-    from olp_core.domain import Block, Cell, Placement, RobotMount, Seam
+    from olp_core.domain import Block, Cell, NeutralProgram, Placement, RobotMount, Seam, SeamPlan
     from olp_core.motion.planner import MotionPlanner
     from olp_core.robots import RobotModel
 
 __all__ = [
     "CONTACT_KINDS", "INTERPOLATION_S", "SAMPLE_S", "Clearances", "CollisionProbe", "GantryRule", "MotionSettings",
     "ProgramSimulator", "RobotSolver", "SeamResult", "blocks_of_program", "clearance_issues_at", "collision_probe",
-    "collision_world", "path_clearance", "pose_of_point", "program_simulator", "record_program", "robot_simulator",
-    "robot_solver", "tcp_poses_of_samples",
+    "collision_world", "path_clearance", "point_configurations", "pose_of_point", "program_simulator",
+    "record_program", "robot_simulator", "robot_solver", "tcp_poses_of_samples",
 ]
 
 
@@ -118,6 +120,42 @@ def robot_simulator(robot: "RobotModel", mount: "RobotMount", cell: "Cell", sett
         vmax[:3] = cell.gantry.speed_mm_s  # the cell's travel speed of the linear axes
     planner = MotionPlanner(solver, vmax=vmax, accel_mm_s2=s.accel_mm_s2, path_step_mm=s.path_step_mm, exact=False)
     return program_simulator(solver, planner, s, seams)
+
+
+class _EndsOnly:
+    """A recorder that keeps nothing: :func:`point_configurations` needs the moves' ends only."""
+
+    def add(self, move: Any, **_: Any) -> None:
+        pass
+
+
+def point_configurations(sim: ProgramSimulator, program: "NeutralProgram", home: Any = None,
+                         choices: "dict[str, SeamPlan] | None" = None) -> "dict[str, Any]":
+    """The configuration (controller convention, (n,) numpy array: deg, mm for a gantry's
+    linear axes) at each point of ``program``, simulated exactly as the check stage
+    simulates it: :func:`record_program` from ``home`` (default ``sim.solver.home()``)
+    with ``choices`` (seam id → the plan's :class:`~olp_core.domain.SeamPlan`; None: the
+    simulator chooses, as the check does for a plan without them).
+
+    Keys are the program's point names: each point a move ends at, and the via point of
+    each circular move (the configuration where the arc passes it, from the move's IK grid).
+    A point reached more than once (a hole's start and end, J6 a turn apart) maps to its
+    first arrival, as a writer that defines each point once writes it. A point the
+    simulation does not reach (a seam no configuration reaches, a via point without a
+    configuration) is absent.
+    """
+    import numpy as np
+
+    q_home = sim.solver.home() if home is None else np.asarray(home, float)
+    out = record_program(sim, program, q_home, _EndsOnly(), choices=choices or None)  # type: ignore[arg-type]
+    found: dict[str, Any] = {}
+    for i in sorted(out["step_q"]):
+        st = program.steps[i]
+        if st.kind == "move_circular" and st.via is not None and i in out["circle_via_q"]:
+            found.setdefault(st.via, out["circle_via_q"][i])
+        if st.point is not None and st.kind in ("move_joint", "move_linear", "move_circular"):
+            found.setdefault(st.point, out["step_q"][i])
+    return found
 
 
 class CollisionProbe:

@@ -117,3 +117,65 @@ def test_the_example_of_docs_simulation_md_prints_what_the_doc_says(capsys):
     printed = capsys.readouterr().out.strip()
     assert printed == "hold 50.004 78.265 4892"
     assert f"It prints `{printed}`" in doc
+
+
+def _two_seam_program():
+    """A semicircle welded down-hand (linear, circular and linear moves) and a seam 10 m
+    beyond the gantry's Y travel."""
+    from olp_core.domain import NeutralProgram, ProgramPoint, Step
+
+    down = (180.0, 0.0, 0.0)
+    p = [("via1", (3000.0, 0.0, 600.0), "via", None), ("app", (3000.0, 0.0, 100.0), "approach", "S1"),
+         ("s", (3000.0, 0.0, 0.0), "start", "S1"), ("m", (3200.0, 200.0, 0.0), "mid", "S1"),
+         ("e", (3400.0, 0.0, 0.0), "end", "S1"), ("ret", (3400.0, 0.0, 100.0), "retreat", "S1"),
+         ("via2", (3400.0, 0.0, 600.0), "via", None), ("far_app", (3000.0, 10000.0, 100.0), "approach", "S2"),
+         ("far_s", (3000.0, 10000.0, 0.0), "start", "S2"), ("far_e", (3400.0, 10000.0, 0.0), "end", "S2")]
+    pts = [ProgramPoint(name=n, position=x, rpy_deg=down, role=r, seam=s) for n, x, r, s in p]
+    steps = [Step(kind="home", speed_pct=50.0), Step(kind="move_joint", point="via1", speed_pct=50.0),
+             Step(kind="move_joint", point="app", speed_pct=30.0, seam="S1"),
+             Step(kind="move_linear", point="s", speed_mm_s=50.0, seam="S1"), Step(kind="arc_on", seam="S1"),
+             Step(kind="move_circular", via="m", point="e", speed_mm_s=8.0, seam="S1"),
+             Step(kind="arc_off", seam="S1"), Step(kind="move_linear", point="ret", speed_mm_s=50.0, seam="S1"),
+             Step(kind="move_joint", point="via2", speed_pct=50.0),
+             Step(kind="move_joint", point="far_app", speed_pct=30.0, seam="S2"),
+             Step(kind="move_linear", point="far_s", speed_mm_s=50.0, seam="S2"),
+             Step(kind="move_linear", point="far_e", speed_mm_s=8.0, seam="S2"), Step(kind="home", speed_pct=50.0)]
+    return NeutralProgram(name="demo", robot="G1", block="b", points=pts, steps=steps)
+
+
+def test_point_configurations_are_the_simulations_at_every_point(model):
+    from olp_core.domain import GantryStation, SeamPlan, StationRule
+    from olp_core.motion.planner import TrajectoryRecorder
+    from olp_core.simulate import point_configurations, pose_of_point, record_program, robot_simulator
+
+    cell = _cell()
+    sim = robot_simulator(model, cell.robots[0], cell)
+    prog = _two_seam_program()
+    found = point_configurations(sim, prog)
+    # the seam beyond the gantry's travel is not reached: neither its points nor a via before it
+    assert sorted(found) == ["app", "e", "m", "ret", "s", "via1", "via2"]
+    home = sim.solver.home()
+    out = record_program(sim, prog, home, TrajectoryRecorder(home))
+    s1, s2 = out["seams"]
+    assert (s1.mode, s2.mode) == ("hold", "unreachable")
+    np.testing.assert_array_equal(found["app"], s1.q_approach)
+    np.testing.assert_array_equal(found["ret"], s1.motions[-1].move.q_end)
+    station = s1.gantry["station"]
+    for name in ("app", "s", "m", "e", "ret"):  # the gantry holds the seam's station, the arm welds
+        np.testing.assert_allclose(found[name][:4], station, atol=1e-9)
+        tcp = sim.solver.tcp_world(found[name])
+        tol = 0.05 if name == "m" else 1e-3  # the arc's via: from the move's 2 mm IK grid
+        np.testing.assert_allclose(tcp[:3, 3], pose_of_point(prog.point(name))[:3, 3], atol=tol)
+    # the vias: the gantry 500 mm higher above the approach and the retreat, the arm's pose kept
+    for via, below in (("via1", "app"), ("via2", "ret")):
+        d = found[via] - found[below]
+        assert d[2] == pytest.approx(500.0, abs=1e-9) and np.abs(np.delete(d, 2)).max() < 1e-9
+    # the plan's choice replayed gives the same configurations
+    st = s1.gantry["station"]
+    choice = SeamPlan(seam="S1", mode="hold", rule=StationRule(standoff_mm=s1.rule[0], height_mm=s1.rule[1]),
+                      station=GantryStation(x_mm=st[0], y_mm=st[1], z_mm=st[2], heading_deg=st[3]),
+                      approach_joints=[float(x) for x in s1.q_approach])
+    replayed = point_configurations(sim, prog, choices={"S1": choice})
+    assert sorted(replayed) == sorted(found)
+    for name in found:
+        np.testing.assert_allclose(replayed[name], found[name], atol=1e-9)

@@ -80,6 +80,8 @@ class _Motion:
     move: Any
     arc: bool
     names: tuple[str, str]
+    step: Any = None
+    """The :class:`~olp_core.domain.Step` this motion carries out (None: not one of the program's)."""
 
 
 @dataclass
@@ -281,7 +283,7 @@ class ProgramSimulator:
             except UnreachableError as e:
                 e.names = (cur_name, nm)  # type: ignore[attr-defined]
                 return out, done, e
-            out.append(_Motion(label, mv, arc, (cur_name, nm)))
+            out.append(_Motion(label, mv, arc, (cur_name, nm), st))
             q = mv.q_end
             pose_now, cur_name = target, nm
             done += 1
@@ -457,7 +459,7 @@ class ProgramSimulator:
                 if errs[0] is not None:
                     continue
                 mv = pl.joint(q, qs[0], 100.0)
-            motions.append(_Motion("weld" if arc else "approach", mv, arc, (cur, nm)))
+            motions.append(_Motion("weld" if arc else "approach", mv, arc, (cur, nm), st))
             q, cur, pose_now = mv.q_end, nm, target
         del entry, pose_now
         return SeamResult(seam_id, motions, "fallback", q_app, issues, tried)
@@ -535,7 +537,11 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
 
     Returns ``{"labels": {line: (seam, label)}, "seams": [SeamResult], "contact_lines":
     set of lines where the tip allowance holds, "weld_s": float, "slowdowns": [...],
-    "moves": {line: move}, "q": the final configuration}``.
+    "moves": {line: move}, "q": the final configuration, "step_q": {i: the configuration
+    at the end of ``program.steps[i]``}, "circle_via_q": {i: the configuration where the
+    circular move ``program.steps[i]`` passes its via point}}``. A step the simulation
+    does not carry out (a seam no configuration reaches, a via point without one, the
+    touch searches of a seam that cannot be welded) is not in ``step_q``.
     """
     pl = sim.planner
     labels: dict[int, tuple[str | None, str]] = {}
@@ -546,8 +552,11 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
     weld_s = 0.0
     line = first_line
     q = np.asarray(home if q0 is None else q0, float)
+    index = {id(st): i for i, st in enumerate(program.steps)}
+    step_q: dict[int, np.ndarray] = {}
+    circle_via_q: dict[int, np.ndarray] = {}
 
-    def add(move, label: str, seam: str | None, arc: bool = False) -> None:
+    def add(move, label: str, seam: str | None, arc: bool = False, step=None) -> None:
         nonlocal line, q
         line += 1
         labels[line] = (seam, label)
@@ -556,6 +565,11 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             contact.add(line)
         recorder.add(move, arc_on=arc, line=line, seam=seam)
         q = move.q_end
+        i = index.get(id(step)) if step is not None else None
+        if i is not None and i not in step_q:
+            step_q[i] = np.array(move.q_end, float)
+            if getattr(move, "kind", None) == "circular":
+                circle_via_q[i] = _q_at_s(move, move.s_via)
 
     blocks = blocks_of_program(program)
     total = sum(1 for kind, _ in blocks if kind == "seam")
@@ -564,7 +578,7 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
     prev_seam_end: np.ndarray | None = q if after_seam else None
     for bi, (kind, val) in enumerate(blocks):
         if kind == "home":
-            add(pl.joint(q, home, val.speed_pct or 100.0), "home", None)
+            add(pl.joint(q, home, val.speed_pct or 100.0), "home", None, step=val)
             prev_seam_end = None
             continue
         if kind == "via":
@@ -589,15 +603,16 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
                     qv = sim.via_configuration(pt, q, q)
                 if qv is None:
                     continue
-                add(pl.joint(q, qv, st.speed_pct or 100.0), "via", None)
+                add(pl.joint(q, qv, st.speed_pct or 100.0), "via", None, step=st)
             if plan is not None and plan.mode == "unreachable":
                 blocks[bi + 1] = ("done", None)
             elif plan is not None:
                 val_plan = plan
                 sid = val_plan.seam
-                add(pl.joint(q, val_plan.q_approach, nxt_steps[0].speed_pct or 100.0), "travel", sid)
+                add(pl.joint(q, val_plan.q_approach, nxt_steps[0].speed_pct or 100.0), "travel", sid,
+                    step=nxt_steps[0])
                 for m in val_plan.motions:
-                    add(m.move, m.label, sid, m.arc)
+                    add(m.move, m.label, sid, m.arc, step=m.step)
                     if m.arc:
                         weld_s += m.move.duration_s
                     sd = float(getattr(m.move, "slowdown", 1.0))
@@ -612,14 +627,21 @@ def record_program(sim: ProgramSimulator, program: "NeutralProgram", home: np.nd
             plan = sim.plan_seam(sid, steps, program, q, (choices or {}).get(sid))
             results.append(plan)
             report(len(results), total)
-            add(pl.joint(q, plan.q_approach, steps[0].speed_pct or 100.0), "travel", sid)
+            add(pl.joint(q, plan.q_approach, steps[0].speed_pct or 100.0), "travel", sid, step=steps[0])
             for m in plan.motions:
-                add(m.move, m.label, sid, m.arc)
+                add(m.move, m.label, sid, m.arc, step=m.step)
                 if m.arc:
                     weld_s += m.move.duration_s
             prev_seam_end = q
     return {"labels": labels, "seams": results, "contact_lines": contact, "weld_s": weld_s,
-            "slowdowns": slowdowns, "moves": moves, "q": q}
+            "slowdowns": slowdowns, "moves": moves, "q": q, "step_q": step_q, "circle_via_q": circle_via_q}
+
+
+def _q_at_s(move, s: float) -> np.ndarray:
+    """The configuration of a Cartesian move at path parameter ``s`` (its IK grid interpolated,
+    as the move's samples are)."""
+    grid, qs = np.asarray(move.s_grid, float), np.asarray(move.q_grid, float)
+    return np.array([np.interp(float(s), grid, qs[:, j]) for j in range(qs.shape[1])])
 
 
 def tcp_poses_of_samples(traj, moves: dict[int, Any], interpolation_s: float = 0.005,

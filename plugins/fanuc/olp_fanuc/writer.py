@@ -47,7 +47,7 @@ via, approach and retreat.
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import Field
 
@@ -147,7 +147,8 @@ class FanucLsWriter(ProgramWriter):
             if name in names:
                 raise UserInputError(f"programs {names[name]!r} and {prog.name!r} would both be FANUC program {name}")
             names[name] = prog.name
-            ls = ls_program_from_neutral(prog, name, ctx, o, seams)
+            planned = planned_configurations(ctx, inputs.plan, prog, seams)
+            ls = ls_program_from_neutral(prog, name, ctx, o, seams, planned)
             text = ls_text(ls)
             model = ctx.robot_model(ctx.cell.robot(prog.robot).model)
             self_check(text, f"{name}.LS", model, o.max_name_length, controller_limits(model, ctx.cell))
@@ -194,6 +195,23 @@ def station_params(model_name: str, o) -> dict[str, float]:
     if o.gantry_height_mm is not None:
         params["height_mm"] = o.gantry_height_mm
     return params
+
+
+def planned_configurations(ctx: "StageContext", plan, prog: "NeutralProgram", seams: dict | None = None
+                           ) -> "dict[str, Any] | None":
+    """The configuration (controller values, (n,)) of each point of ``prog`` as the check
+    stage simulates the plan: :func:`olp_core.simulate.point_configurations` with the plan's
+    motion settings and seam choices (gantry mode, station, station rule, approach
+    configuration). None when the plan carries no seam choices for the program's robot (a
+    plan not made by a planner, e.g. a test's): the writer then places the points itself."""
+    from olp_core.simulate import point_configurations, robot_simulator
+
+    robot_plan = next((r for r in plan.robots if r.robot == prog.robot and r.program is prog), None)
+    if robot_plan is None or not robot_plan.seams:
+        return None
+    mount = ctx.cell.robot(prog.robot)
+    sim = robot_simulator(ctx.robot_model(mount.model), mount, ctx.cell, plan.motion, seams)
+    return point_configurations(sim, prog, choices={s.seam: s for s in robot_plan.seams})
 
 
 def robot_solver(ctx: "StageContext", robot: str, o):
@@ -261,9 +279,11 @@ def _joint_path_steps(prog: "NeutralProgram", spot_joints: dict[str, list[float]
 
 
 def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", o,
-                            seams: dict | None = None) -> "LsProgram":
+                            seams: dict | None = None, planned: "dict[str, Any] | None" = None) -> "LsProgram":
     """The :class:`LsProgram` of one neutral program (see the module docstring); ``seams``:
-    seam id → Seam (the joint configurations of point tasks)."""
+    seam id → Seam (the joint configurations of point tasks); ``planned``: point name → the
+    configuration the plan's simulation reaches there (:func:`planned_configurations`;
+    None: the writer places every point itself)."""
     import numpy as np
 
     from olp_core.domain.seam import GeometryClass
@@ -300,7 +320,14 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     """Per position number: rotation of group 1's frame (its world frame) in {W}."""
     n_gantry = kin.arm_offset if gantry else 0
     units = ["mm" if pr else "deg" for pr in kin.prismatic[:n_gantry]]
-    solutions = gantry_solutions(prog, solver) if gantry else {}
+    own_rule: dict[str, object] = {}
+    by_rule: list[str] = []
+    """Positions placed by the writer's own rule although the plan's simulation was given."""
+
+    def solution(pname: str):
+        if not own_rule:
+            own_rule.update(gantry_solutions(prog, solver))
+        return own_rule[pname]
 
     def w3(values) -> list[float]:
         return [round(float(v), 3) + 0.0 for v in values]
@@ -334,8 +361,11 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         t_w = pose_from_xyzwpr([*pt.position, *pt.rpy_deg])
         exc: UnreachableError | None = None
         q = None
-        if gantry:
-            sol = solutions[pname]
+        if planned is not None and pname in planned:
+            q = np.asarray(planned[pname], float)
+            g = np.asarray(w3(q[:n_gantry]))
+        elif gantry:
+            sol = solution(pname)
             g = np.asarray(w3(sol.gantry))
             q, exc = sol.q, sol.error
         else:
@@ -357,6 +387,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
                 raise UserInputError(f"{where} is not reachable by {prog.robot} ({model.name}): {exc}") from None
             unreachable.append(f"P[{len(positions) + 1}] ({pname} {pt.role}, {exc.reason if exc else '?'})")
             config = FanucConfig()
+        if planned is not None and pname not in planned:
+            by_rule.append(f"P[{len(positions) + 1}] ({pname} {pt.role})")
         groups = [GroupPosition(uf=0, ut=o.utool, config=config, xyzwpr=tuple(w3(v)))]  # type: ignore[arg-type]
         if gantry:
             groups.append(gantry_group(g))
@@ -459,6 +491,10 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         ctx.warn(f"{name}: {len(unreachable)} of {n_cart} Cartesian positions are out of reach of {prog.robot} "
                  f"({model.name}) and carry the default CONFIG 'N U T, 0, 0, 0' (the controller stops there): "
                  + ", ".join(unreachable[:8]) + (" ..." if len(unreachable) > 8 else ""))
+    if by_rule:
+        ctx.warn(f"{name}: {len(by_rule)} positions are not reached by the plan's simulation (their seam or via "
+                 f"has no configuration) and are placed by the writer's own rule: " + ", ".join(by_rule[:8])
+                 + (" ..." if len(by_rule) > 8 else ""))
     comment = o.comment if o.comment is not None else ls_text_from_name(prog.block)[:16]
     attr = LsAttributes(comment=comment, create=o.stamp, modified=o.stamp, file_name=name[:8],
                         line_count=len(lines), default_group="1,1,*,*,*" if gantry else "1,*,*,*,*")
