@@ -1,4 +1,10 @@
-"""Where the gantry stands for every point of a gantry robot's program, and the arm's IK.
+"""Where the gantry stands for every point of a gantry robot's program, and the arm's IK:
+the writer's own rule, the fallback for points the plan gives no configuration for.
+
+The ``fanuc`` writer writes the configurations of the plan's simulation (the check
+stage's; :func:`olp_fanuc.writer.planned_configurations`). This module places only what
+that leaves open: every point of a plan without seam choices (a test's program), and the
+points of a seam no configuration reaches or a via without one.
 
 A FANUC controller drives the gantry of ``fanuc_m6ib_gantry`` as motion group 2: every
 position carries the four gantry axes (GP2) beside the arm's pose (GP1). This module

@@ -28,14 +28,30 @@ Mapping of the neutral steps (``UFRAME_NUM=0``: positions in the robot's world f
 Gantry robots (``fanuc_m6ib_gantry``): the controller drives the gantry as motion group 2,
 ``DEFAULT_GROUP = 1,1,*,*,*``; every position has GP1 (the arm: Cartesian in the arm's own
 world frame, which moves with the gantry head, or joint form) and GP2 (the gantry axes in
-joint form: x, y, z mm, r deg), placed by :mod:`olp_fanuc.gantry_positions` (the seam's
-station held while the arc burns). Touch directions are snapped to the axes of group 1's
+joint form: x, y, z mm, r deg). Touch directions are snapped to the axes of group 1's
 frame at the search point.
 
+**Which configuration each position carries.** When the plan has seam choices for the
+robot (every plan of the ``standard`` planner), the writer simulates the plan exactly as the
+``check`` stage does (:func:`planned_configurations`: :func:`olp_core.simulate.robot_simulator`
+with the plan's motion settings, :func:`olp_core.simulate.point_configurations` with its
+seam choices) and writes, per point, that simulation's configuration: GP2 its gantry values
+(to the 3 written decimals), GP1 the point's pose in group 1's frame at those written
+gantry values with the CONFIG (F/N, U/D, T/B and the turns of J1, J4, J6) of its arm
+joints; ``HOME`` is the simulator's home. The .LS is then the motion the check verified:
+station held (``hold``) or tracked at the plan's heading (``track``), the plan's IK branch
+and wrist turns, vias above the seam points as the check places them. Only where that
+simulation gives no configuration — a plan without seam choices (e.g. a test's program),
+or a point of a seam no configuration reaches / a via without one (a warning lists them) —
+the writer places the point itself: gantry robots by :mod:`olp_fanuc.gantry_positions`
+(its own station rule, ``gantry_standoff_mm`` / ``gantry_height_mm``), floor arms by the
+IK branch nearest the previous configuration.
+
 Positions: Cartesian (X Y Z mm, W P R deg in the robot's world frame) with the CONFIG
-of the inverse-kinematics branch nearest the previous configuration
-(:mod:`olp_fanuc.config`); a pose out of reach is written with the default CONFIG
-``'N U T, 0, 0, 0'`` and a warning (``unreachable: error`` makes it an error). Spot points
+of that configuration (:mod:`olp_fanuc.config`); a pose out of reach is written with the
+default CONFIG ``'N U T, 0, 0, 0'`` and a warning (``unreachable: error`` makes it an
+error). A point the program reaches twice (a hole's start and end) is one position, with
+the configuration of its first arrival. Spot points
 that carry a robot configuration (``joints-csv`` + ``point-task``) are **joint-form**
 positions, so the controller reproduces the configurations exactly; with
 ``spot_path: joint`` the spots are visited one after the other by direct joint moves (the
@@ -126,9 +142,11 @@ class FanucLsWriter(ProgramWriter):
         unreachable: Literal["warn", "error"] = Field(
             "warn", description="a Cartesian point out of reach: warn (default CONFIG written) or fail")
         gantry_standoff_mm: float | None = Field(
-            None, ge=0, description="gantry robots: mount point behind the TCP, mm (default: the model's)")
+            None, ge=0, description="gantry robots, points the plan gives no configuration for: mount point "
+            "behind the TCP, mm (default: the model's)")
         gantry_height_mm: float | None = Field(
-            None, ge=0, description="gantry robots: mount point above the TCP, mm (default: the model's)")
+            None, ge=0, description="gantry robots, points the plan gives no configuration for: mount point "
+            "above the TCP, mm (default: the model's)")
 
     def run(self, inputs: "WriteInputs", ctx: "StageContext") -> "ProgramSet":
         from olp_core.domain import ProgramSet, WrittenProgram
@@ -198,12 +216,14 @@ def station_params(model_name: str, o) -> dict[str, float]:
 
 
 def planned_configurations(ctx: "StageContext", plan, prog: "NeutralProgram", seams: dict | None = None
-                           ) -> "dict[str, Any] | None":
-    """The configuration (controller values, (n,)) of each point of ``prog`` as the check
-    stage simulates the plan: :func:`olp_core.simulate.point_configurations` with the plan's
-    motion settings and seam choices (gantry mode, station, station rule, approach
-    configuration). None when the plan carries no seam choices for the program's robot (a
-    plan not made by a planner, e.g. a test's): the writer then places the points itself."""
+                           ) -> "tuple[Any, dict[str, Any]] | None":
+    """The home configuration and the configuration (controller values, (n,)) of each point
+    of ``prog`` as the check stage simulates the plan: the simulator's home (the gantry
+    clamped into the robot's zone as the plan's motion settings keep it) and
+    :func:`olp_core.simulate.point_configurations` with the plan's motion settings and seam
+    choices (gantry mode, station, station rule, approach configuration). None when the
+    plan carries no seam choices for the program's robot (a plan not made by a planner,
+    e.g. a test's): the writer then places the points itself."""
     from olp_core.simulate import point_configurations, robot_simulator
 
     robot_plan = next((r for r in plan.robots if r.robot == prog.robot and r.program is prog), None)
@@ -211,7 +231,8 @@ def planned_configurations(ctx: "StageContext", plan, prog: "NeutralProgram", se
         return None
     mount = ctx.cell.robot(prog.robot)
     sim = robot_simulator(ctx.robot_model(mount.model), mount, ctx.cell, plan.motion, seams)
-    return point_configurations(sim, prog, choices={s.seam: s for s in robot_plan.seams})
+    home = sim.solver.home()
+    return home, point_configurations(sim, prog, home, choices={s.seam: s for s in robot_plan.seams})
 
 
 def robot_solver(ctx: "StageContext", robot: str, o):
@@ -279,10 +300,11 @@ def _joint_path_steps(prog: "NeutralProgram", spot_joints: dict[str, list[float]
 
 
 def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", o,
-                            seams: dict | None = None, planned: "dict[str, Any] | None" = None) -> "LsProgram":
+                            seams: dict | None = None, planned: "tuple[Any, dict[str, Any]] | None" = None
+                            ) -> "LsProgram":
     """The :class:`LsProgram` of one neutral program (see the module docstring); ``seams``:
-    seam id → Seam (the joint configurations of point tasks); ``planned``: point name → the
-    configuration the plan's simulation reaches there (:func:`planned_configurations`;
+    seam id → Seam (the joint configurations of point tasks); ``planned``: the home and, per
+    point name, the configuration of the plan's simulation (:func:`planned_configurations`;
     None: the writer places every point itself)."""
     import numpy as np
 
@@ -308,6 +330,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         if spot and len(q) != kin.n and any(st.seam == sid for st in prog.steps):
             raise UserInputError(f"seam {sid} gives a configuration of {len(q)} joints; robot {prog.robot} "
                                  f"({model.name}) has {kin.n}")
+    home = solver.home() if planned is None else np.asarray(planned[0], float)
+    planned_q = None if planned is None else planned[1]
     steps = list(prog.steps)
     if spot and o.spot_path == "joint":
         steps = _joint_path_steps(prog, spot_joints, o.spot_speed_pct)
@@ -315,7 +339,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     positions: list[LsPosition] = []
     numbers: dict[str, int] = {}
     unreachable: list[str] = []
-    q_prev = solver.home()
+    q_prev = home
     frame_rot: dict[int, np.ndarray] = {}
     """Per position number: rotation of group 1's frame (its world frame) in {W}."""
     n_gantry = kin.arm_offset if gantry else 0
@@ -361,8 +385,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         t_w = pose_from_xyzwpr([*pt.position, *pt.rpy_deg])
         exc: UnreachableError | None = None
         q = None
-        if planned is not None and pname in planned:
-            q = np.asarray(planned[pname], float)
+        if planned_q is not None and pname in planned_q:
+            q = np.asarray(planned_q[pname], float)
             g = np.asarray(w3(q[:n_gantry]))
         elif gantry:
             sol = solution(pname)
@@ -387,7 +411,7 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
                 raise UserInputError(f"{where} is not reachable by {prog.robot} ({model.name}): {exc}") from None
             unreachable.append(f"P[{len(positions) + 1}] ({pname} {pt.role}, {exc.reason if exc else '?'})")
             config = FanucConfig()
-        if planned is not None and pname not in planned:
+        if planned_q is not None and pname not in planned_q:
             by_rule.append(f"P[{len(positions) + 1}] ({pname} {pt.role})")
         groups = [GroupPosition(uf=0, ut=o.utool, config=config, xyzwpr=tuple(w3(v)))]  # type: ignore[arg-type]
         if gantry:
@@ -416,8 +440,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
 
     for s in steps:
         if s.kind == "home":
-            n = joint_position("HOME", solver.home())
-            q_prev = solver.home()
+            n = joint_position("HOME", home)
+            q_prev = home
             motion(f"J P[{n}] {pct(s)} FINE")
             last_point = n
         elif s.kind in ("move_joint", "move_linear", "move_circular") and searching:
