@@ -35,6 +35,10 @@ stages:
     use: ga
   - stage: plan
     use: standard
+    # FANUC touch sensing searches along the axes of the arm's frame (Search[+X]), which turns
+    # with the gantry head: seams with a web search are first planned with the head turned so
+    # the search runs along the arm's X or Y axis
+    options: {motion: {gantry_touch_aligned: true}}
   - stage: check
     use: kinematic
   - stage: write

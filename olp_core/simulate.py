@@ -102,7 +102,8 @@ def program_simulator(solver: RobotSolver, planner: "MotionPlanner", settings: M
     gantry stations per seam; ``seams`` (id → Seam) names the points in its issues."""
     s = settings or MotionSettings()
     return ProgramSimulator(solver, planner, dict(seams or {}), max_candidates=max_candidates,
-                            stations_mm=[tuple(x) for x in s.gantry_stations_mm])
+                            stations_mm=[tuple(x) for x in s.gantry_stations_mm],
+                            touch_aligned_heading=s.gantry_touch_aligned)
 
 
 def robot_simulator(robot: "RobotModel", mount: "RobotMount", cell: "Cell", settings: MotionSettings | None = None,

@@ -179,3 +179,35 @@ def test_point_configurations_are_the_simulations_at_every_point(model):
     assert sorted(replayed) == sorted(found)
     for name in found:
         np.testing.assert_allclose(replayed[name], found[name], atol=1e-9)
+
+
+def test_touch_aligned_heading_turns_the_gantry_to_the_search(model):
+    """A fillet whose torch points along +y (the station rule's heading 90°) and whose web
+    search runs at 60° azimuth: with ``gantry_touch_aligned`` the gantry tracks the seam at
+    60° (the search along the arm's X axis), at the approach 500 mm behind it (the 500/1900
+    rule) and 1900 mm above it; without, at 90°."""
+    from olp_core.domain import NeutralProgram, ProgramPoint, Step
+    from olp_core.simulate import robot_simulator
+
+    rpy = (-135.0, 0.0, 0.0)
+    pts = [ProgramPoint(name="app", position=(3000.0, -50.0, 50.0), rpy_deg=rpy, role="approach", seam="S1"),
+           ProgramPoint(name="s", position=(3000.0, 0.0, 0.0), rpy_deg=rpy, role="start", seam="S1"),
+           ProgramPoint(name="e", position=(3400.0, 0.0, 0.0), rpy_deg=rpy, role="end", seam="S1"),
+           ProgramPoint(name="ret", position=(3400.0, -50.0, 50.0), rpy_deg=rpy, role="retreat", seam="S1")]
+    c, s = np.cos(np.radians(60.0)), np.sin(np.radians(60.0))
+    steps = [Step(kind="move_joint", point="app", speed_pct=30.0, seam="S1"),
+             Step(kind="touch", direction=(c, s, 0.0), distance_mm=40.0, speed_mm_s=10.0, seam="S1"),
+             Step(kind="move_linear", point="s", speed_mm_s=50.0, seam="S1"), Step(kind="arc_on", seam="S1"),
+             Step(kind="move_linear", point="e", speed_mm_s=8.0, seam="S1"), Step(kind="arc_off", seam="S1"),
+             Step(kind="move_linear", point="ret", speed_mm_s=50.0, seam="S1")]
+    prog = NeutralProgram(name="t", robot="G1", block="b", points=pts, steps=steps)
+    cell = _cell()
+    got = {}
+    for aligned in (False, True):
+        sim = robot_simulator(model, cell.robots[0], cell, MotionSettings(gantry_touch_aligned=aligned))
+        res = sim.plan_seam("S1", steps, prog, sim.solver.home())
+        assert res.mode == "track" and res.rule == (500.0, 1900.0) and res.issues == []
+        got[aligned] = (res.gantry["heading_deg"], res.q_approach[:4])
+    assert got[False][0] == pytest.approx(90.0, abs=1e-9) and got[True][0] == pytest.approx(60.0, abs=1e-9)
+    np.testing.assert_allclose(got[False][1], (3000.0, -550.0, 1950.0, 90.0), atol=1e-6)
+    np.testing.assert_allclose(got[True][1], (3000.0 - 500.0 * c, -50.0 - 500.0 * s, 1950.0, 60.0), atol=1e-6)

@@ -61,6 +61,9 @@ if TYPE_CHECKING:
     from olp_core.kinematics.solver import RobotSolver
     from olp_core.motion.planner import MotionPlanner, TrajectoryRecorder
 
+TOUCH_HORIZONTAL = 0.9
+"""A touch search is horizontal when its horizontal part is at least this fraction of it."""
+
 CONTACT_KINDS = frozenset({"weld", "touch", "to_start", "from_end"})
 """Motion labels during which the torch tip may touch the plates at the seam (the
 collision check's tip allowance): welding, touch sensing, and the last/first millimetres
@@ -136,13 +139,17 @@ class ProgramSimulator:
     """
 
     def __init__(self, solver: "RobotSolver", planner: "MotionPlanner", seams: dict[str, "Seam"],
-                 max_candidates: int = 24, stations_mm: list[tuple[float, float]] | None = None) -> None:
+                 max_candidates: int = 24, stations_mm: list[tuple[float, float]] | None = None,
+                 touch_aligned_heading: bool = False) -> None:
         self.solver = solver
         self.planner = planner
         self.seams = seams
         self.max_candidates = max_candidates
         self.base_rule = solver.gantry
         self.stations_mm = list(stations_mm) if stations_mm else []
+        self.touch_aligned_heading = touch_aligned_heading
+        """Gantry robots: a seam with a horizontal touch search is first tried at the headings
+        that put the search along an axis of the arm's frame (see ``MotionSettings.gantry_touch_aligned``)."""
 
     # ------------------------------------------------------------------ seam planning
     def station_rules(self) -> list:
@@ -193,7 +200,37 @@ class ProgramSimulator:
             [pose_of_point(program.point(steps[0].point))])
         root = s.base_world @ poses
         station = s.gantry.seam_station(root[:, :3, 3], root[:, :3, 2], float(q_ref[3]))
-        return [("hold", {"station": station}), ("track", {"heading_deg": float(station[3])})]
+        modes = [("hold", {"station": station}), ("track", {"heading_deg": float(station[3])})]
+        aligned = self._touch_aligned_heading(steps, float(station[3])) if self.touch_aligned_heading else None
+        if aligned is None:
+            return modes
+        p = root[:, :3, 3]
+        at = s.gantry.station(0.5 * (p.min(axis=0) + p.max(axis=0)), aligned)[0]
+        return [("hold", {"station": at}), ("track", {"heading_deg": float(at[3])}), *modes]
+
+    def _touch_aligned_heading(self, steps: list["Step"], heading_deg: float) -> float | None:
+        """The heading ``azimuth + k·90°`` nearest ``heading_deg`` inside the gantry's
+        rotation range, for the azimuth (in the gantry's root frame) of the seam's first
+        horizontal touch search (horizontal part ≥ 90 % of it): the arm's X or Y axis then
+        lies along the search. None when the seam has none, or the rule's heading is that
+        already (within 1e-6°)."""
+        s = self.solver
+        rot = s.base_world[:3, :3]
+        for st in steps:
+            if st.kind != "touch" or st.direction is None:
+                continue
+            d = rot @ np.asarray(st.direction, float)
+            if np.hypot(d[0], d[1]) < TOUCH_HORIZONTAL * np.linalg.norm(d):
+                continue
+            az = float(np.degrees(np.arctan2(d[1], d[0])))
+            cands = az + 90.0 * np.arange(-12, 13)
+            lo, hi = s.gantry.r_deg
+            cands = cands[(cands >= lo - 1e-9) & (cands <= hi + 1e-9)]
+            if len(cands) == 0:
+                return None
+            best = float(cands[np.argmin(np.abs(cands - heading_deg))])
+            return None if abs(best - heading_deg) <= 1e-6 else best
+        return None
 
     def _approach_candidates(self, t_app: np.ndarray, gantry: dict, q_ref: np.ndarray) -> np.ndarray:
         """Configurations (m, n) reaching the approach pose with the mode's gantry values,

@@ -116,7 +116,10 @@ class MotionSettings(_Frozen):
     - ``gantry_standoff_mm`` / ``gantry_height_mm``: the default station rule, mm;
     - ``gantry_stations_mm``: (standoff, height) rules tried per seam before the default;
     - ``gantry_zone_margin_mm``: the gantry's X kept this far inside the robot's zone, mm;
-    - ``home_at_end``: the program ends at home.
+    - ``home_at_end``: the program ends at home;
+    - ``gantry_touch_aligned``: a seam with a horizontal touch search is first tried with the
+      gantry turned so the search runs along the arm's X or Y axis (``azimuth + k·90°``
+      nearest the station rule's heading), then at the rule's heading.
     """
 
     accel_mm_s2: float = Field(2000.0, gt=0, description="TCP acceleration of linear moves, mm/s²")
@@ -131,6 +134,10 @@ class MotionSettings(_Frozen):
     gantry_zone_margin_mm: float = Field(450.0, ge=0, description="keep the gantry's X this far inside the "
                                          "robot's zone (half the bridge/carriage width along X), mm")
     home_at_end: bool = Field(True, description="end every program at home")
+    gantry_touch_aligned: bool = Field(
+        False, description="gantry robots: a seam with a horizontal touch search is first tried at the heading "
+        "(search azimuth + k·90°) that puts the search along an axis of the arm's frame, for controllers that "
+        "search along their frame's axes")
 
 
 class Plan(_Frozen):
