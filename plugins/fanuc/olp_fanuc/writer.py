@@ -226,7 +226,8 @@ def planned_configurations(ctx: "StageContext", plan, prog: "NeutralProgram", se
     e.g. a test's): the writer then places the points itself."""
     from olp_core.simulate import point_configurations, robot_simulator
 
-    robot_plan = next((r for r in plan.robots if r.robot == prog.robot and r.program is prog), None)
+    robot_plan = next((r for r in plan.robots if r.robot == prog.robot and (r.program is prog or r.program == prog)),
+                      None)
     if robot_plan is None or not robot_plan.seams:
         return None
     mount = ctx.cell.robot(prog.robot)
