@@ -28,14 +28,30 @@ Mapping of the neutral steps (``UFRAME_NUM=0``: positions in the robot's world f
 Gantry robots (``fanuc_m6ib_gantry``): the controller drives the gantry as motion group 2,
 ``DEFAULT_GROUP = 1,1,*,*,*``; every position has GP1 (the arm: Cartesian in the arm's own
 world frame, which moves with the gantry head, or joint form) and GP2 (the gantry axes in
-joint form: x, y, z mm, r deg), placed by :mod:`olp_fanuc.gantry_positions` (the seam's
-station held while the arc burns). Touch directions are snapped to the axes of group 1's
+joint form: x, y, z mm, r deg). Touch directions are snapped to the axes of group 1's
 frame at the search point.
 
+**Which configuration each position carries.** When the plan has seam choices for the
+robot (every plan of the ``standard`` planner), the writer simulates the plan exactly as the
+``check`` stage does (:func:`planned_configurations`: :func:`olp_core.simulate.robot_simulator`
+with the plan's motion settings, :func:`olp_core.simulate.point_configurations` with its
+seam choices) and writes, per point, that simulation's configuration: GP2 its gantry values
+(to the 3 written decimals), GP1 the point's pose in group 1's frame at those written
+gantry values with the CONFIG (F/N, U/D, T/B and the turns of J1, J4, J6) of its arm
+joints; ``HOME`` is the simulator's home. The .LS is then the motion the check verified:
+station held (``hold``) or tracked at the plan's heading (``track``), the plan's IK branch
+and wrist turns, vias above the seam points as the check places them. Only where that
+simulation gives no configuration — a plan without seam choices (e.g. a test's program),
+or a point of a seam no configuration reaches / a via without one (a warning lists them) —
+the writer places the point itself: gantry robots by :mod:`olp_fanuc.gantry_positions`
+(its own station rule, ``gantry_standoff_mm`` / ``gantry_height_mm``), floor arms by the
+IK branch nearest the previous configuration.
+
 Positions: Cartesian (X Y Z mm, W P R deg in the robot's world frame) with the CONFIG
-of the inverse-kinematics branch nearest the previous configuration
-(:mod:`olp_fanuc.config`); a pose out of reach is written with the default CONFIG
-``'N U T, 0, 0, 0'`` and a warning (``unreachable: error`` makes it an error). Spot points
+of that configuration (:mod:`olp_fanuc.config`); a pose out of reach is written with the
+default CONFIG ``'N U T, 0, 0, 0'`` and a warning (``unreachable: error`` makes it an
+error). A point the program reaches twice (a hole's start and end) is one position, with
+the configuration of its first arrival. Spot points
 that carry a robot configuration (``joints-csv`` + ``point-task``) are **joint-form**
 positions, so the controller reproduces the configurations exactly; with
 ``spot_path: joint`` the spots are visited one after the other by direct joint moves (the
@@ -47,7 +63,7 @@ via, approach and retreat.
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import Field
 
@@ -126,9 +142,11 @@ class FanucLsWriter(ProgramWriter):
         unreachable: Literal["warn", "error"] = Field(
             "warn", description="a Cartesian point out of reach: warn (default CONFIG written) or fail")
         gantry_standoff_mm: float | None = Field(
-            None, ge=0, description="gantry robots: mount point behind the TCP, mm (default: the model's)")
+            None, ge=0, description="gantry robots, points the plan gives no configuration for: mount point "
+            "behind the TCP, mm (default: the model's)")
         gantry_height_mm: float | None = Field(
-            None, ge=0, description="gantry robots: mount point above the TCP, mm (default: the model's)")
+            None, ge=0, description="gantry robots, points the plan gives no configuration for: mount point "
+            "above the TCP, mm (default: the model's)")
 
     def run(self, inputs: "WriteInputs", ctx: "StageContext") -> "ProgramSet":
         from olp_core.domain import ProgramSet, WrittenProgram
@@ -147,7 +165,8 @@ class FanucLsWriter(ProgramWriter):
             if name in names:
                 raise UserInputError(f"programs {names[name]!r} and {prog.name!r} would both be FANUC program {name}")
             names[name] = prog.name
-            ls = ls_program_from_neutral(prog, name, ctx, o, seams)
+            planned = planned_configurations(ctx, inputs.plan, prog, seams)
+            ls = ls_program_from_neutral(prog, name, ctx, o, seams, planned)
             text = ls_text(ls)
             model = ctx.robot_model(ctx.cell.robot(prog.robot).model)
             self_check(text, f"{name}.LS", model, o.max_name_length, controller_limits(model, ctx.cell))
@@ -194,6 +213,27 @@ def station_params(model_name: str, o) -> dict[str, float]:
     if o.gantry_height_mm is not None:
         params["height_mm"] = o.gantry_height_mm
     return params
+
+
+def planned_configurations(ctx: "StageContext", plan, prog: "NeutralProgram", seams: dict | None = None
+                           ) -> "tuple[Any, dict[str, Any]] | None":
+    """The home configuration and the configuration (controller values, (n,)) of each point
+    of ``prog`` as the check stage simulates the plan: the simulator's home (the gantry
+    clamped into the robot's zone as the plan's motion settings keep it) and
+    :func:`olp_core.simulate.point_configurations` with the plan's motion settings and seam
+    choices (gantry mode, station, station rule, approach configuration). None when the
+    plan carries no seam choices for the program's robot (a plan not made by a planner,
+    e.g. a test's): the writer then places the points itself."""
+    from olp_core.simulate import point_configurations, robot_simulator
+
+    robot_plan = next((r for r in plan.robots if r.robot == prog.robot and (r.program is prog or r.program == prog)),
+                      None)
+    if robot_plan is None or not robot_plan.seams:
+        return None
+    mount = ctx.cell.robot(prog.robot)
+    sim = robot_simulator(ctx.robot_model(mount.model), mount, ctx.cell, plan.motion, seams)
+    home = sim.solver.home()
+    return home, point_configurations(sim, prog, home, choices={s.seam: s for s in robot_plan.seams})
 
 
 def robot_solver(ctx: "StageContext", robot: str, o):
@@ -261,9 +301,12 @@ def _joint_path_steps(prog: "NeutralProgram", spot_joints: dict[str, list[float]
 
 
 def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContext", o,
-                            seams: dict | None = None) -> "LsProgram":
+                            seams: dict | None = None, planned: "tuple[Any, dict[str, Any]] | None" = None
+                            ) -> "LsProgram":
     """The :class:`LsProgram` of one neutral program (see the module docstring); ``seams``:
-    seam id → Seam (the joint configurations of point tasks)."""
+    seam id → Seam (the joint configurations of point tasks); ``planned``: the home and, per
+    point name, the configuration of the plan's simulation (:func:`planned_configurations`;
+    None: the writer places every point itself)."""
     import numpy as np
 
     from olp_core.domain.seam import GeometryClass
@@ -288,6 +331,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         if spot and len(q) != kin.n and any(st.seam == sid for st in prog.steps):
             raise UserInputError(f"seam {sid} gives a configuration of {len(q)} joints; robot {prog.robot} "
                                  f"({model.name}) has {kin.n}")
+    home = solver.home() if planned is None else np.asarray(planned[0], float)
+    planned_q = None if planned is None else planned[1]
     steps = list(prog.steps)
     if spot and o.spot_path == "joint":
         steps = _joint_path_steps(prog, spot_joints, o.spot_speed_pct)
@@ -295,12 +340,19 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
     positions: list[LsPosition] = []
     numbers: dict[str, int] = {}
     unreachable: list[str] = []
-    q_prev = solver.home()
+    q_prev = home
     frame_rot: dict[int, np.ndarray] = {}
     """Per position number: rotation of group 1's frame (its world frame) in {W}."""
     n_gantry = kin.arm_offset if gantry else 0
     units = ["mm" if pr else "deg" for pr in kin.prismatic[:n_gantry]]
-    solutions = gantry_solutions(prog, solver) if gantry else {}
+    own_rule: dict[str, object] = {}
+    by_rule: list[str] = []
+    """Positions placed by the writer's own rule although the plan's simulation was given."""
+
+    def solution(pname: str):
+        if not own_rule:
+            own_rule.update(gantry_solutions(prog, solver))
+        return own_rule[pname]
 
     def w3(values) -> list[float]:
         return [round(float(v), 3) + 0.0 for v in values]
@@ -334,8 +386,11 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         t_w = pose_from_xyzwpr([*pt.position, *pt.rpy_deg])
         exc: UnreachableError | None = None
         q = None
-        if gantry:
-            sol = solutions[pname]
+        if planned_q is not None and pname in planned_q:
+            q = np.asarray(planned_q[pname], float)
+            g = np.asarray(w3(q[:n_gantry]))
+        elif gantry:
+            sol = solution(pname)
             g = np.asarray(w3(sol.gantry))
             q, exc = sol.q, sol.error
         else:
@@ -357,6 +412,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
                 raise UserInputError(f"{where} is not reachable by {prog.robot} ({model.name}): {exc}") from None
             unreachable.append(f"P[{len(positions) + 1}] ({pname} {pt.role}, {exc.reason if exc else '?'})")
             config = FanucConfig()
+        if planned_q is not None and pname not in planned_q:
+            by_rule.append(f"P[{len(positions) + 1}] ({pname} {pt.role})")
         groups = [GroupPosition(uf=0, ut=o.utool, config=config, xyzwpr=tuple(w3(v)))]  # type: ignore[arg-type]
         if gantry:
             groups.append(gantry_group(g))
@@ -384,8 +441,8 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
 
     for s in steps:
         if s.kind == "home":
-            n = joint_position("HOME", solver.home())
-            q_prev = solver.home()
+            n = joint_position("HOME", home)
+            q_prev = home
             motion(f"J P[{n}] {pct(s)} FINE")
             last_point = n
         elif s.kind in ("move_joint", "move_linear", "move_circular") and searching:
@@ -459,6 +516,10 @@ def ls_program_from_neutral(prog: "NeutralProgram", name: str, ctx: "StageContex
         ctx.warn(f"{name}: {len(unreachable)} of {n_cart} Cartesian positions are out of reach of {prog.robot} "
                  f"({model.name}) and carry the default CONFIG 'N U T, 0, 0, 0' (the controller stops there): "
                  + ", ".join(unreachable[:8]) + (" ..." if len(unreachable) > 8 else ""))
+    if by_rule:
+        ctx.warn(f"{name}: {len(by_rule)} positions are not reached by the plan's simulation (their seam or via "
+                 f"has no configuration) and are placed by the writer's own rule: " + ", ".join(by_rule[:8])
+                 + (" ..." if len(by_rule) > 8 else ""))
     comment = o.comment if o.comment is not None else ls_text_from_name(prog.block)[:16]
     attr = LsAttributes(comment=comment, create=o.stamp, modified=o.stamp, file_name=name[:8],
                         line_count=len(lines), default_group="1,1,*,*,*" if gantry else "1,*,*,*,*")
