@@ -115,10 +115,11 @@ def split_at_zone_borders(seams: list["Seam"], cell: "Cell", min_part_mm: float 
             pts = _roles(pts)
             approach = seam.approach if k == 1 else _stand_off(seam.approach, pts[0], approach_mm, "approach")
             retreat = seam.retreat if k == len(parts) else _stand_off(seam.retreat, pts[-1], retreat_mm, "retreat")
+            at = pts[0].position[0] if k > 1 else pts[-1].position[0]
             out.append(seam.model_copy(update={
                 "id": f"{seam.id}/{k}", "points": pts, "approach": approach, "retreat": retreat,
                 "length_mm": round(seam.length_mm * _length(pts) / total, 3),
                 "segment_kinds": ["line"] * (len(pts) - 1) if seam.segment_kinds else [],
-                "notes": [*seam.notes, f"part {k} of {len(parts)}: split at the zone border (x = "
-                          f"{pts[0].position[0] if k > 1 else pts[-1].position[0]:.1f} mm), welded by that zone's robot"]}))
+                "notes": [*seam.notes, f"part {k} of {len(parts)}: split at the zone border (x = {at:.1f} mm), "
+                          "welded by that zone's robot"]}))
     return out
