@@ -35,6 +35,8 @@ stages:
     options:
       clearance_mm: 450.0        # via points: lift this far above both seams (and over the webs between)
       touch_inset_mm: 20.0       # touch-sense 20 mm inside the seam, not at a plate's end
+      verify: true               # every seam visit simulated and swept as it is planned; what cannot be made
+                                 # safe goes on the manual-welding list, never into a program
   - stage: check
     use: kinematic
   - stage: write
