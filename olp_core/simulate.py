@@ -20,6 +20,9 @@ Everything a plugin needs to move a robot exactly as the checker does lives here
 - :func:`collision_world`, :func:`path_clearance`, :func:`clearance_issues_at` — the check
   stage's collision sweep with clearances per body for a planner: violations (sample
   ranges, pair, distance, required clearance, mm) along a path or at one configuration;
+- :func:`configurations_proven_free` — which of many configurations the compiled bounds
+  alone prove free of violations (one call), so :func:`clearance_issues_at` is asked at
+  the others only;
 - :data:`INTERPOLATION_S` (5 ms) and :data:`SAMPLE_S` (16 ms): the controller's clocks.
 
 Units: mm, mm/s, degrees; joint values in the controller convention (deg, mm for the
@@ -56,6 +59,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CONTACT_KINDS", "INTERPOLATION_S", "SAMPLE_S", "Clearances", "CollisionProbe", "GantryRule", "MotionSettings",
     "ProgramSimulator", "RobotSolver", "SeamResult", "blocks_of_program", "clearance_issues_at", "collision_probe",
+    "configurations_proven_free",
     "collision_world", "path_clearance", "pose_of_point", "program_simulator", "record_program", "robot_simulator",
     "robot_solver", "tcp_poses_of_samples",
 ]
@@ -139,6 +143,11 @@ class CollisionProbe:
         """:func:`clearance_issues_at` of this probe's robot at URDF values ``q_urdf``."""
         return clearance_issues_at(self, self.robot_name, q_urdf, tip_may_touch=tip_may_touch, sensing=sensing)
 
+    def free_at(self, q_samples_urdf: Any, *, sensing: bool = False) -> Any:
+        """:func:`configurations_proven_free` of this probe's robot: bools (n,), True where
+        :meth:`issues_at` (with the same ``sensing``) is proven to find nothing."""
+        return configurations_proven_free(self, self.robot_name, q_samples_urdf, sensing=sensing)
+
     def path_clearance(self, q_samples_urdf: Any, contact_mask: Any = None) -> list[Any]:
         """:func:`path_clearance` of this probe's robot."""
         return path_clearance(self, self.robot_name, q_samples_urdf, contact_mask)
@@ -209,6 +218,22 @@ def clearance_issues_at(world_or_probe: Any, robot: str, q_urdf: Sequence[float]
     from olp_core.check.clearance_query import violations_at
 
     return violations_at(_world_of(world_or_probe), robot, q_urdf, tip_may_touch=tip_may_touch, sensing=sensing)
+
+
+def configurations_proven_free(world_or_probe: Any, robot: str, q_samples_urdf: Any, *,
+                               tip_may_touch: bool | None = None, sensing: bool = False) -> Any:
+    """Which of many configurations of ``robot`` the compiled lower bounds alone prove
+    free, in one call: bools (n,) for ``q_samples_urdf`` (n, dof; URDF, deg / mm), True
+    where :func:`clearance_issues_at` with the same ``tip_may_touch`` and ``sensing`` is
+    proven to return nothing (every geometry–plate and self-pair bound clears its
+    clearance, so no pair is left for fcl), False where it must be asked (the bounds are
+    conservative: False says nothing about a violation). A caller that checks many
+    samples (a controller emulator) asks :func:`clearance_issues_at` only at the False
+    rows and gets the same answers at a small part of the cost."""
+    from olp_core.check.clearance_batch import free_configurations
+
+    return free_configurations(_world_of(world_or_probe), robot, q_samples_urdf, tip_may_touch=tip_may_touch,
+                               sensing=sensing)
 
 
 def collision_probe(robot_name: str, robot: "RobotModel", mount: "RobotMount | None", block: "Block | None",

@@ -181,3 +181,26 @@ def test_the_nozzle_keeps_its_sensing_clearance_on_touch_lines():
 
     assert nozzle(off) and not nozzle(on)
     assert others(on) == others(off)
+
+
+@pytest.mark.parametrize("clearances", [Clearances(), Clearances.contact_only()])
+def test_configurations_proven_free_are_free_and_the_others_are_left_to_the_query(clearances):
+    from olp_core.simulate import clearance_issues_at, configurations_proven_free
+
+    _, traj, _ = _colliding_program()
+    world, _ = _world(_plate("post", (20.0, 20.0, 2000.0), (900.0, 0.0, 0.0)),
+                      _plate("table", (400.0, 600.0, 20.0), (900.0, 0.0, -310.0)), self_collision=True,
+                      clearance_mm=clearances)
+    q = np.asarray(traj.positions[::5], float)
+    for tip in (None, True, False):
+        for sensing in (False, True):
+            free = configurations_proven_free(world, "R1", q, tip_may_touch=tip, sensing=sensing)
+            assert free.shape == (len(q),) and free.dtype == bool
+            found = [clearance_issues_at(world, "R1", row, tip_may_touch=tip, sensing=sensing) for row in q]
+            assert not any(found[k] for k in np.nonzero(free)[0])  # proven free: the query finds nothing
+            violated = sum(1 for f in found if f)
+            assert violated > 50 and 0 < int(free.sum()) < len(q) - violated  # the rest: left to the query
+    # no plates: only the self pairs are bounded
+    bare, _ = _world(self_collision=True, clearance_mm=clearances)
+    assert configurations_proven_free(bare, "R1", q).sum() > 0
+    assert configurations_proven_free(world, "R1", q[:0]).shape == (0,)

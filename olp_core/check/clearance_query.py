@@ -156,7 +156,6 @@ def violations_at(world: "CollisionWorld", robot: str, q_urdf, *, tip_may_touch:
         tip = f"{robot}/{TORCH_TIP}"
         tips = [v for v in found if v.kind == "block" and v.a == tip]
         if tips:
-            world.place(robot, q, names)
-            if world.tcp_plate_distance_mm(robot) <= world.options.tip_tolerance_mm:
+            if world.tcp_plate_distance_at_mm(robot, q, names) <= world.options.tip_tolerance_mm:
                 found = [v for v in found if v not in tips]
     return found

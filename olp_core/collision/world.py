@@ -372,12 +372,24 @@ class CollisionWorld:
     def tcp_plate_distance_mm(self, robot: str) -> float:
         """Distance (mm) from the TCP point of ``robot`` (last placement) to the nearest
         plate surface; ``inf`` without plates."""
-        import fcl
-
         if not self._plates:
             return float("inf")
         rg = self._robots[robot]
-        tcp = rg.inst.world_tcp(rg.placed_q)
+        return self._point_plate_distance_mm(rg.inst.world_tcp(rg.placed_q))
+
+    def tcp_plate_distance_at_mm(self, robot: str, values: Sequence[float],
+                                 joint_names: Sequence[str] | None = None) -> float:
+        """:meth:`tcp_plate_distance_mm` with ``robot`` at joint ``values`` (deg / mm, URDF
+        convention), without placing its collision geometry (the same TCP, the same query)."""
+        if not self._plates:
+            return float("inf")
+        inst = self._robots[robot].inst
+        return self._point_plate_distance_mm(inst.world_tcp(inst.q_from_values(values, joint_names)))
+
+    def _point_plate_distance_mm(self, tcp: np.ndarray) -> float:
+        """Distance (mm) from the origin of pose ``tcp`` ({W}, metres) to the nearest plate surface."""
+        import fcl
+
         probe = fcl.CollisionObject(fcl.Sphere(1e-9), fcl_transform(tcp))
         data = fcl.DistanceData(fcl.DistanceRequest())
         self._plate_manager.distance(probe, data, fcl.defaultDistanceCallback)

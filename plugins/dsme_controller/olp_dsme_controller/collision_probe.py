@@ -52,6 +52,23 @@ class RunCollisionProbe:
                                 tip_tolerance_mm=TIP_CONTACT_MM, clearance_mm=getattr(controller, "clearance_mm", None))
         return None if probe is None else cls(probe)
 
+    def proven_free(self, run: "RunState", q_due) -> list[bool | None]:
+        """For the samples ``q_due`` (m, n controller values) from ``run.next_sample`` on:
+        None where no check is due (not every ``every``-th sample), True where the core's
+        bounds prove :meth:`check` would find nothing
+        (:meth:`~olp_core.simulate.CollisionProbe.free_at`, one compiled call), False
+        where :meth:`check` must look."""
+        import numpy as np
+
+        j = np.arange(run.next_sample, run.next_sample + len(q_due))
+        due = np.nonzero(j % self.every == 0)[0]
+        out: list[bool | None] = [None] * len(q_due)
+        if len(due):
+            free = self.probe.free_at(run.k.kin.to_urdf(np.asarray(q_due)[due]), sensing=run.touching)
+            for m, f in zip(due.tolist(), free.tolist()):
+                out[m] = f
+        return out
+
     def check(self, run: "RunState", q) -> None:
         """Check the robot at controller values ``q``: raise a ``collision`` error
         (mode ``stop``) or note the first collision of the program line (mode ``report``)."""

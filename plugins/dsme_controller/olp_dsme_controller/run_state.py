@@ -107,20 +107,15 @@ class RunState:
             n, idx = len(qs), None
         first_tick = self.tick + 1
         last_tick = self.tick + n
-        while True:
-            due = int(np.floor(self.next_sample * self.c.dt_s / TICK_S + 1e-9))  # zero-order hold
-            if due > last_tick:
-                break
-            if due < first_tick:
-                q = self.last_q
-            elif idx is None:
-                q = qs[due - first_tick]
-            else:
-                q = qs[int(np.searchsorted(idx, due - first_tick))]
+        q_due = self._held_setpoints(qs, idx, first_tick, last_tick)
+        probe = self.collision
+        free = probe.proven_free(self, q_due) if probe is not None else None
+        for m in range(len(q_due)):
+            q = q_due[m]
             self.check_stop()
             s = self.sample(q)
-            if self.collision is not None and self.next_sample % self.collision.every == 0:
-                self.collision.check(self, q)
+            if free is not None and free[m] is not None and not free[m]:
+                probe.check(self, q)
             self.next_sample += 1
             yield s
         self.tick = last_tick
@@ -128,6 +123,22 @@ class RunState:
         if self.arc:
             self.ex.arc_s += n * TICK_S
         self.q = qs[-1].copy()
+
+    def _held_setpoints(self, qs, idx: Any, first_tick: int, last_tick: int) -> Any:
+        """The setpoints (m, n) the 16 ms sampler reads from sample ``next_sample`` on while
+        ticks up to ``last_tick`` exist: sample j holds tick ``floor(16·j / 5)`` (before
+        ``first_tick``: the last setpoint of the previous move)."""
+        np = self.np
+        j0 = self.next_sample
+        j1 = int((last_tick + 1) * TICK_S / self.c.dt_s) + 2
+        due = np.floor(np.arange(j0, max(j0, j1) + 1) * self.c.dt_s / TICK_S + 1e-9).astype(np.int64)
+        due = due[:int(np.searchsorted(due, last_tick, side="right"))]  # zero-order hold, due rising
+        out = np.empty((len(due), self.k.n))
+        before = due < first_tick
+        out[before] = self.last_q
+        rows = due[~before] - first_tick
+        out[~before] = qs[rows] if idx is None else qs[np.searchsorted(idx, rows)]
+        return out
 
     def final_samples(self) -> Iterator[Sample]:
         """Hold the last setpoint until the next sample time so the trace ends at rest."""
