@@ -5,6 +5,14 @@ The probe is the core's (:func:`olp_core.simulate.collision_probe`); this module
 when to ask it (every :attr:`RunCollisionProbe.every` samples) and what a collision does:
 stop the program with a ``collision`` error, or be listed in the run's report (the first
 per program line, at most :data:`~olp_dsme_controller.runtime.MAX_REPORTED_COLLISIONS`).
+
+The due samples of one move are first bounded together in one compiled call
+(:meth:`~olp_core.simulate.CollisionProbe.free_at`); the exact query
+(:meth:`~olp_core.simulate.CollisionProbe.issues_at`, fcl for the near pairs) runs only
+where the bounds do not prove the sample free. In ``report`` mode a line whose first
+collision is already in the report is not asked again (:meth:`RunCollisionProbe.settled`:
+nothing found further on that line could enter the report); in ``stop`` mode every due
+sample is checked until the first collision stops the program.
 """
 
 from __future__ import annotations
@@ -68,6 +76,17 @@ class RunCollisionProbe:
             for m, f in zip(due.tolist(), free.tolist()):
                 out[m] = f
         return out
+
+    @staticmethod
+    def settled(run: "RunState") -> bool:
+        """Whether no check can change the run's report from here to the end of the current
+        line: in ``report`` mode the line already has its (first) collision, or the report
+        holds :data:`MAX_REPORTED_COLLISIONS` lines (:meth:`check` would note nothing; a
+        program's lines run in order, each once)."""
+        if run.c.collision != "report":
+            return False
+        found = run.ex.collisions
+        return len(found) >= MAX_REPORTED_COLLISIONS or (bool(found) and found[-1]["line"] == run.line)
 
     def check(self, run: "RunState", q) -> None:
         """Check the robot at controller values ``q``: raise a ``collision`` error

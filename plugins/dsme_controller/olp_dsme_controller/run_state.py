@@ -114,7 +114,7 @@ class RunState:
             q = q_due[m]
             self.check_stop()
             s = self.sample(q)
-            if free is not None and free[m] is not None and not free[m]:
+            if free is not None and free[m] is False and not probe.settled(self):
                 probe.check(self, q)
             self.next_sample += 1
             yield s

@@ -11,7 +11,9 @@ import pytest
 from olp_core.domain.cell import Gantry, RobotMount, Zone
 from olp_dsme_controller import protocol as P
 from olp_dsme_controller.client import ControllerReplyError, DsmeClient
+from olp_dsme_controller.collision_probe import RunCollisionProbe
 from olp_dsme_controller.controller import RobotController
+from olp_dsme_controller.runtime import ProgramRuntimeError
 from olp_dsme_controller.server import BackgroundEmulator
 from olp_dsme_controller.touch import BlockWorld, Deviation
 
@@ -309,3 +311,63 @@ def test_a_subscriber_joining_after_a_run_gets_the_next_run_from_its_first_sampl
     assert done is not None and done["run"] == started["run"] and done["state"] == "done"
     assert {m["run"] for m in states} == {started["run"]} and states[0]["k"] == 0
     assert len(states) + done["dropped"] == first["samples"]  # every sample sent or counted as skipped
+
+
+def _execute(mode: str, clearance_mm, approach_z: float):
+    c = RobotController.for_mount(MOUNTS[0], GANTRY, collision=mode, clearance_mm=clearance_mm)
+    ex = c.execute(c.program_from_parts("TCH", touch_program(approach_z)), world=block_world())
+    samples, error = [], None
+    try:
+        for s in ex:
+            samples.append(s)
+    except ProgramRuntimeError as exc:
+        error = (exc.code, exc.line, exc.message)
+    return samples, ex.report(), error
+
+
+def _every_due_sample(monkeypatch):
+    """Switch both collision-check shortcuts off: every due sample is asked with issues_at."""
+    calls = {"n": 0}
+    check = RunCollisionProbe.check
+
+    def counted(self, run, q):
+        calls["n"] += 1
+        return check(self, run, q)
+
+    def none_free(self, run, q_due):
+        return [False if f is not None else None for f in proven_free(self, run, q_due)]
+
+    proven_free = RunCollisionProbe.proven_free
+    monkeypatch.setattr(RunCollisionProbe, "proven_free", none_free)
+    monkeypatch.setattr(RunCollisionProbe, "settled", staticmethod(lambda run: False))
+    monkeypatch.setattr(RunCollisionProbe, "check", counted)
+    return calls
+
+
+@pytest.mark.parametrize("mode", ["report", "stop"])
+@pytest.mark.parametrize("clearance_mm, approach_z", [({"gas_nozzle": 8.0}, 450.0), (None, 150.0), (0, 150.0)])
+def test_collision_check_shortcuts_change_nothing(monkeypatch, mode, clearance_mm, approach_z):
+    """The due samples the bounds prove free and (report mode) the rest of a line already
+    reported are not asked; with both shortcuts off the run is the same."""
+    calls = {"n": 0}
+    check = RunCollisionProbe.check
+
+    def counted(self, run, q):
+        calls["n"] += 1
+        return check(self, run, q)
+
+    monkeypatch.setattr(RunCollisionProbe, "check", counted)
+    fast = _execute(mode, clearance_mm, approach_z)
+    asked_fast = calls["n"]
+    monkeypatch.undo()
+    every = _every_due_sample(monkeypatch)
+    slow = _execute(mode, clearance_mm, approach_z)
+    assert fast == slow  # the same samples (joints, TCP, arc, line), report and error
+    assert every["n"] > asked_fast  # the shortcuts skipped some exact queries
+    samples, report, error = fast
+    if mode == "report":
+        assert error is None and report["collisions"], report
+        lines = [c["line"] for c in report["collisions"]]
+        assert lines == sorted(set(lines))  # the first collision of each line, in order
+    else:
+        assert error is not None and error[0] == "collision" and not report["collisions"]
