@@ -31,6 +31,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
+import re
 import struct
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
@@ -136,6 +137,13 @@ def _refuse_constant(name: str) -> float:
     raise ValueError(f"{name} is not a JSON number")
 
 
+_MAY_OVERFLOW = re.compile(rb"\d[eE]\+?\d|\d{300}")
+"""Where a JSON number could exceed the float range: a positive exponent, or a run of 300
+digits. Without either every number of a payload is below 1e300 in magnitude (no positive
+exponent, fewer than 300 integer digits), so it is parsed without the per-number check:
+the same values, the same errors, at the C parser's speed (a trace part holds 24,000)."""
+
+
 def _finite_float(text: str) -> float:
     value = float(text)
     if value in (float("inf"), float("-inf")):
@@ -166,7 +174,10 @@ def message_from_payload(payload: bytes) -> dict[str, Any]:
         (not fatal) for an ``id`` of another kind.
     """
     try:
-        msg = json.loads(payload.decode("utf-8"), parse_constant=_refuse_constant, parse_float=_finite_float)
+        text = payload.decode("utf-8")
+        # the per-number range check only where a number could overflow (see _MAY_OVERFLOW)
+        parse_float = _finite_float if _MAY_OVERFLOW.search(payload) else float
+        msg = json.loads(text, parse_constant=_refuse_constant, parse_float=parse_float)
     except (UnicodeDecodeError, ValueError) as exc:
         raise ProtocolError(E_BAD_FRAME, f"payload is not UTF-8 JSON: {str(exc)[:200]}") from None
     except RecursionError:

@@ -80,3 +80,26 @@ def test_chunk_data_must_be_strict_base64():
         P.chunk_bytes_from_message({"type": "load_chunk", "data": "@@@"})
     assert e.value.code == P.E_BAD_MESSAGE
     assert P.chunk_bytes_from_message({"data": base64.b64encode(b"x").decode()}) == b"x"
+
+
+@pytest.mark.parametrize("number", ["1e400", "1E+309", "1" * 400 + "e-50", "9" * 309 + ".0", "-" + "9" * 320 + ".5"])
+def test_numbers_beyond_the_float_range_are_refused_with_or_without_an_exponent(number):
+    from olp_dsme_controller.protocol import message_from_payload
+
+    with pytest.raises(P.ProtocolError) as err:
+        message_from_payload(b'{"type":"x","v":[1.5,' + number.encode() + b"]}")
+    assert err.value.code == P.E_BAD_FRAME and "out of range" in err.value.message
+
+
+def test_a_trace_part_parses_to_the_very_floats_it_was_written_from():
+    import json
+    import random
+
+    from olp_dsme_controller.protocol import encode_frame, message_from_payload
+
+    rnd = random.Random(7)
+    rows = [[rnd.uniform(-4000.0, 4000.0) for _ in range(10)] + [rnd.uniform(-1e-12, 1e-12), 1e-300, -0.0, 2.0 ** -1074]
+            for _ in range(300)]
+    frame = encode_frame({"type": "trace_part", "positions": rows})
+    msg = message_from_payload(frame[P.HEADER_BYTES:])
+    assert msg["positions"] == rows and json.loads(frame[P.HEADER_BYTES:])["positions"] == rows

@@ -371,3 +371,39 @@ def test_collision_check_shortcuts_change_nothing(monkeypatch, mode, clearance_m
         assert lines == sorted(set(lines))  # the first collision of each line, in order
     else:
         assert error is not None and error[0] == "collision" and not report["collisions"]
+
+
+def test_a_run_in_a_forked_worker_is_the_run_in_its_thread():
+    """Unpaced runs execute in forked worker processes by default; the samples (joints,
+    TCP, arc, line), the report and the error are those of the run in the channel's thread."""
+    from olp_dsme_controller.server import worker
+
+    assert worker.fork_available()
+    out = {}
+    for processes in (True, False):
+        with BackgroundEmulator(MOUNTS, gantry=GANTRY, speed=0, world=block_world(), processes=processes,
+                                controller_factory=controller_with({"gas_nozzle": 8.0})) as e:
+            with DsmeClient(e.host, e.port) as c:
+                got = [run(c, "R1", "TCH", touch_program()), run(c, "R1", "TCH", touch_program(approach_z=150.0)),
+                       run(c, "R2", "W2", weld_program("W2", 4200.0))]
+        out[processes] = [({k: v for k, v in st.items() if k not in ("run", "id")},
+                           {k: v for k, v in tr.items() if k not in ("run", "id")})
+                          for st, tr in got]
+    assert out[True] == out[False]
+    (touch, trace), (low, _), (weld, _) = out[True]
+    assert touch["state"] == low["state"] == "error" and weld["state"] == "done"
+    assert len(trace["positions"]) > worker.BATCH  # several batches from the worker
+    assert touch["error"]["line"] == 6 and low["error"]["line"] == 4
+
+
+def test_stop_reaches_a_run_in_a_forked_worker():
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0) as e:
+        with DsmeClient(e.host, e.port) as c:
+            c.load_program("R1", "W1", weld_program("W1", 1500.0))
+            c.start("R1", speed=0)
+            st = c.stop("R1")
+            assert st["state"] in ("stopped", "done")
+            done = c.wait_done("R1", timeout_s=30)
+            assert done["state"] == st["state"] and done["samples"] == len(c.trace("R1")["positions"])
+            full, _ = run(c, "R1", "W1", weld_program("W1", 1500.0))
+            assert full["state"] == "done" and (st["state"] == "done" or done["samples"] < full["samples"])

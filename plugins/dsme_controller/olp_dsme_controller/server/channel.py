@@ -2,7 +2,9 @@
 
 A started program runs in its own thread — like the paper's multi-thread simulation driven
 by a 16 ms timer (seed 1 §3) — so robots run concurrently without sharing any mutable
-state. A run is written by its thread only; the event loop reads it (a sample list that
+state; an unpaced run of a channel with ``processes`` executes in a forked worker process
+driven by that thread (:mod:`olp_dsme_controller.server.worker`), so robots use every
+core. A run is written by its thread only; the event loop reads it (a sample list that
 only grows, plain attributes) and is woken through :meth:`RobotChannel.notify_from_thread`.
 """
 
@@ -70,9 +72,10 @@ class RobotChannel:
         Parses programs (``program_from_parts``) and executes them (``execute``).
     """
 
-    def __init__(self, name: str, controller: Any) -> None:
+    def __init__(self, name: str, controller: Any, *, processes: bool = False) -> None:
         self.name = name
         self.controller = controller
+        self.processes = processes  # unpaced runs in a forked worker (server.worker)
         self.program: LoadedProgram | None = None
         self.run: Run | None = None
         self.wakers: set[asyncio.Event] = set()
@@ -134,10 +137,32 @@ class RobotChannel:
         assert self.program is not None
         run = Run(self.program, speed)
         self.run = run
-        run.thread = threading.Thread(target=self._execute, args=(run, world, loop),
+        target = self._execute
+        if speed == 0 and self.processes:
+            from olp_dsme_controller.server.worker import fork_available
+
+            if fork_available():
+                target = self._execute_forked
+        run.thread = threading.Thread(target=target, args=(run, world, loop),
                                       name=f"dsme-{self.name}-run{run.id}", daemon=True)
         run.thread.start()
         return run
+
+    def _execute_forked(self, run: Run, world: "BlockWorld | None", loop: asyncio.AbstractEventLoop) -> None:
+        """:meth:`_execute` in a forked worker process (:mod:`olp_dsme_controller.server.worker`)."""
+        from olp_dsme_controller.server.worker import execute_forked
+
+        t0 = time.monotonic()
+        try:
+            execute_forked(run, self.controller, world, lambda: self.notify_from_thread(loop))
+        except Exception as exc:  # noqa: BLE001 - an emulator bug must not kill the server
+            log.error("robot %s: internal error: %s: %s", self.name, type(exc).__name__, exc)
+            run.error = {"code": "internal", "message": f"{type(exc).__name__}: {exc}", "line": run.line,
+                         "file": None}
+            run.state = "error"
+        finally:
+            run.wall_s = time.monotonic() - t0
+            self.notify_from_thread(loop)
 
     def _execute(self, run: Run, world: "BlockWorld | None", loop: asyncio.AbstractEventLoop) -> None:
         from olp_dsme_controller.interpreter import ProgramRuntimeError

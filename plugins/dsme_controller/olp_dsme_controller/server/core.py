@@ -58,11 +58,16 @@ class EmulatorServer:
     controller_factory : callable, optional
         ``factory(mount, gantry)`` returning a robot controller; defaults to
         :class:`olp_dsme_controller.interpreter.RobotController`.
+    processes : bool
+        Execute unpaced runs (``speed`` 0) in forked worker processes, one per run, so
+        robots running at once use every core (:mod:`.worker`; where ``fork`` exists).
+        The samples, reports and errors are the same as in the run's thread.
     """
 
     def __init__(self, robots: list["RobotMount"], *, gantry: "Gantry | None" = None,
                  world: "BlockWorld | None" = None, limits: ServerLimits | None = None, speed: float = 1.0,
-                 controller_factory: Callable[["RobotMount", "Gantry | None"], Any] | None = None) -> None:
+                 controller_factory: Callable[["RobotMount", "Gantry | None"], Any] | None = None,
+                 processes: bool = True) -> None:
         if not robots:
             raise ValueError("the emulator needs at least one robot")
         if world is not None and (problem := block_world_problem(world)) is not None:
@@ -75,7 +80,7 @@ class EmulatorServer:
         for mount in robots:
             if mount.name in self.channels:
                 raise ValueError(f"robot {mount.name!r} given twice")
-            self.channels[mount.name] = RobotChannel(mount.name, factory(mount, gantry))
+            self.channels[mount.name] = RobotChannel(mount.name, factory(mount, gantry), processes=processes)
         self.connections: set[Connection] = set()
         self.desk = TransferDesk(self)
         self.frames_in = self.frames_out = self.errors_sent = 0
