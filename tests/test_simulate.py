@@ -117,3 +117,19 @@ def test_the_example_of_docs_simulation_md_prints_what_the_doc_says(capsys):
     printed = capsys.readouterr().out.strip()
     assert printed == "hold 50.004 78.265 4892"
     assert f"It prints `{printed}`" in doc
+
+
+@pytest.mark.parametrize("name", ["dsme_gantry_robot", "fanuc_m6ib"])
+def test_tcp_poses_of_many_configurations_are_the_single_ones_bit_for_bit(name):
+    robot = load_plugins().registry.get("robot_model", name).impl()
+    gantry = name == "dsme_gantry_robot"
+    mount = RobotMount(name="R1", model=name, gantry=gantry, zone=Zone(x_min_mm=0.0, x_max_mm=3000.0)) if gantry \
+        else RobotMount(name="R1", model=name, base=(400.0, -250.0, 30.0, 35.0))
+    solver = robot_solver(robot, mount, _cell() if gantry else None)
+    lo, hi = solver.kin.lower, solver.kin.upper
+    qs = lo + (hi - lo) * np.random.default_rng(3).random((500, solver.kin.n))
+    one = np.stack([solver.tcp_world(q) for q in qs])
+    many = solver.tcp_world_many(qs)
+    assert many.shape == (500, 4, 4) and np.array_equal(many, one)
+    assert np.array_equal(solver.kin.tcp_poses(qs, "urdf"), np.stack([solver.kin.tcp_pose(q, "urdf") for q in qs]))
+    assert solver.tcp_world_many(qs[:0]).shape == (0, 4, 4)

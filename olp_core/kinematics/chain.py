@@ -169,6 +169,29 @@ class Kinematics:
         self._update(q, convention)
         return self._in_base(self.tcp_frame)
 
+    def tcp_poses(self, qs, convention: str = "controller") -> np.ndarray:
+        """TCP poses (K, 4, 4) in mm in the base frame for joint values ``qs`` (K, n): the
+        very floats :meth:`tcp_pose` gives row by row (the same Pinocchio call per row, the
+        conversions and products done for all rows at once)."""
+        import pinocchio as pin
+
+        qs = np.atleast_2d(np.asarray(qs, float))
+        out = np.empty((len(qs), 4, 4))
+        if not len(qs):
+            return out
+        if convention not in ("controller", "urdf"):
+            raise ValueError(f"convention must be 'controller' or 'urdf', not {convention!r}")
+        urdf = self.to_urdf(qs) if convention == "controller" else qs
+        pq = np.zeros((len(qs), self.model.nq))
+        pq[:, self.q_index] = urdf * self.scale
+        fid, model, data = self.tcp_frame, self.model, self.data
+        for i in range(len(qs)):
+            pin.framesForwardKinematics(model, data, pq[i])
+            out[i] = data.oMf[fid].homogeneous
+        out[:, :3, 3] *= 1000.0
+        b = self._base_inv()
+        return out if b is None else b @ out
+
     def fk_tcp_many(self, qs, convention: str = "controller") -> np.ndarray:
         """TCP poses (K, 4, 4) in mm for joint values ``qs`` (K, n)."""
         qs = np.atleast_2d(np.asarray(qs, float))

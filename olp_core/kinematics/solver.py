@@ -121,6 +121,11 @@ class RobotSolver:
         """TCP pose (4×4, mm) in {W} at controller values ``q``."""
         return self.world_base @ self.kin.tcp_pose(q)
 
+    def tcp_world_many(self, qs) -> np.ndarray:
+        """TCP poses (K, 4, 4, mm) in {W} at controller values ``qs`` (K, n): row by row
+        the floats of :meth:`tcp_world`, computed for all rows at once."""
+        return self.world_base @ self.kin.tcp_poses(qs)
+
     def gantry_values(self, t_world_tcp, previous_heading_deg: float = 0.0, *, station=None,
                       heading_deg: float | None = None) -> np.ndarray | None:
         """Gantry axis values (K, 4) for TCP poses (K, 4, 4) in {W}; None for floor robots.

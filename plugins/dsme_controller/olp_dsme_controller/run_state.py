@@ -81,6 +81,24 @@ class RunState:
         return Sample(tuple(urdf.tolist()), (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]), *map(float, r)),
                       self.arc, self.line)
 
+    def samples_of(self, qs) -> list[Sample]:
+        """:meth:`sample` of each row of ``qs`` (m, n controller values), the TCP poses of
+        all rows in one call (:meth:`~olp_core.simulate.RobotSolver.tcp_world_many`: the
+        same floats as row by row)."""
+        from olp_core.geometry.rotations import rpy_deg_from_matrix
+
+        if not len(qs):
+            return []
+        tcp = self.k.solver.tcp_world_many(qs)
+        urdf = self.k.kin.to_urdf(qs).tolist()
+        arc, line = self.arc, self.line
+        out = []
+        for m, t in enumerate(tcp):
+            r = rpy_deg_from_matrix(t[:3, :3])
+            out.append(Sample(tuple(urdf[m]), (float(t[0, 3]), float(t[1, 3]), float(t[2, 3]), *map(float, r)),
+                              arc, line))
+        return out
+
     def due_ticks(self, n: int) -> Any:
         """Local indices (0-based) of the next ``n`` ticks that the 16 ms sampler will read,
         plus the last one (a move's end is always computed)."""
@@ -110,10 +128,11 @@ class RunState:
         q_due = self._held_setpoints(qs, idx, first_tick, last_tick)
         probe = self.collision
         free = probe.proven_free(self, q_due) if probe is not None else None
+        samples = self.samples_of(q_due)
         for m in range(len(q_due)):
             q = q_due[m]
             self.check_stop()
-            s = self.sample(q)
+            s = samples[m]
             if free is not None and free[m] is False and not probe.settled(self):
                 probe.check(self, q)
             self.next_sample += 1
