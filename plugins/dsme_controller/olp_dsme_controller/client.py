@@ -367,15 +367,20 @@ class DsmeClient:
                 raise ControllerError(f"robot {robot} on {self.endpoint} still running after {timeout_s:g} s")
             time.sleep(poll_s)
 
-    def trace(self, robot: str, *, max_samples: int = MAX_TRACE_SAMPLES) -> dict[str, Any]:
+    def trace(self, robot: str, *, max_samples: int = MAX_TRACE_SAMPLES,
+              fields: Iterable[str] | None = None) -> dict[str, Any]:
         """The whole execution trace of the robot's last run, fetched part by part.
+
+        ``fields``: only these per-sample lists (some of ``positions``, ``tcp``, ``arc_on``,
+        ``line``; default all): a caller that does not need the TCP (the ``link`` stage)
+        saves the controller computing and sending it.
 
         Returns
         -------
         dict
             ``robot``, ``model``, ``dt_s``, ``joint_names``, ``positions`` (n × dof, deg/mm),
             ``tcp`` (n × 6: x, y, z mm and roll, pitch, yaw deg in {W}), ``arc_on`` (n),
-            ``line`` (n), ``state``.
+            ``line`` (n) (those asked for), ``state``.
 
         Raises
         ------
@@ -383,27 +388,33 @@ class DsmeClient:
             When a part lacks a field, its lists differ in length, or the trace announces
             more than ``max_samples`` samples.
         """
+        columns = ("positions", "tcp", "arc_on", "line")
+        wanted = columns if fields is None else tuple(c for c in columns if c in set(fields))
+        if not wanted or (fields is not None and set(fields) - set(columns)):
+            raise ValueError(f"trace fields are some of {', '.join(columns)}, not {fields!r}")
+        expect = {k: v for k, v in TRACE_PART_FIELDS.items() if k not in columns or k in wanted}
         out: dict[str, Any] | None = None
         start = 0
         while True:
-            part = self._checked(self.request({"type": "trace", "robot": robot, "start": start},
-                                              expect=("trace_part",)), TRACE_PART_FIELDS)
-            n = len(part["positions"])
-            if any(len(part[k]) != n for k in ("tcp", "arc_on", "line")) or part["total"] > max_samples:
+            req: dict[str, Any] = {"type": "trace", "robot": robot, "start": start}
+            if fields is not None:
+                req["fields"] = list(wanted)
+            part = self._checked(self.request(req, expect=("trace_part",)), expect)
+            n = len(part[wanted[0]])
+            if any(len(part[k]) != n for k in wanted) or part["total"] > max_samples:
                 raise ControllerError(f"controller at {self.endpoint} sent a trace part of robot {robot} with "
                                       f"lists of different lengths or more than {max_samples} samples in all")
             if out is None:
                 out = {k: part[k] for k in ("robot", "model", "dt_s", "joint_names", "state", "run")}
-                out.update(positions=[], tcp=[], arc_on=[], line=[])
+                out.update({k: [] for k in wanted})
             elif part["run"] != out["run"]:
                 raise ControllerError(f"robot {robot}: a new run started while its trace was fetched")
-            for key in ("positions", "tcp", "arc_on", "line"):
+            for key in wanted:
                 out[key].extend(part[key])
-            start += len(part["positions"])
-            if not part["positions"] or start >= part["total"]:
+            start += n
+            if not n or start >= part["total"]:
                 out["state"] = part["state"]
                 return out
-
 
 def _describe(exc: BaseException | None) -> str:
     if exc is None:

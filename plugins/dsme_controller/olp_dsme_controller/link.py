@@ -167,7 +167,7 @@ class DsmeControllerLink(ControllerLink):
         for robot in started:
             run = runs[robot]
             status = client.wait_done(robot, timeout_s=o.run_timeout_s)
-            trace = client.trace(robot)
+            trace = client.trace(robot, fields=("positions", "arc_on", "line"))  # the trace file has no TCP
             run.executed = status["state"] == "done"
             run.lines_executed = status.get("lines_executed")
             run.cycle_time_s = status.get("cycle_time_s")

@@ -407,3 +407,17 @@ def test_stop_reaches_a_run_in_a_forked_worker():
             assert done["state"] == st["state"] and done["samples"] == len(c.trace("R1")["positions"])
             full, _ = run(c, "R1", "W1", weld_program("W1", 1500.0))
             assert full["state"] == "done" and (st["state"] == "done" or done["samples"] < full["samples"])
+
+
+def test_a_trace_of_some_fields_is_those_lists_of_the_whole_trace(emu):
+    with DsmeClient(emu.host, emu.port) as c:
+        st, whole = run(c, "R1", "W1", weld_program("W1", 1500.0))
+        some = c.trace("R1", fields=("line", "positions", "arc_on"))
+        assert set(some) == set(whole) - {"tcp"} and len(some["positions"]) == st["samples"] > 1000
+        assert all(some[k] == whole[k] for k in some)
+        assert c.trace("R1", fields=["tcp"])["tcp"] == whole["tcp"]
+        with pytest.raises(ValueError):
+            c.trace("R1", fields=["speed"])
+        with pytest.raises(ControllerReplyError) as err:
+            c.request({"type": "trace", "robot": "R1", "fields": ["tcp", "speed"]})
+        assert err.value.code == P.E_BAD_MESSAGE

@@ -63,8 +63,13 @@ async def on_status(server: "EmulatorServer", conn: "Connection", msg: dict[str,
     return server.channel(msg).status()
 
 
+TRACE_COLUMNS = ("positions", "tcp", "arc_on", "line")
+"""The per-sample lists of a ``trace_part``; a ``trace`` request's ``fields`` picks some."""
+
+
 async def on_trace(server: "EmulatorServer", conn: "Connection", msg: dict[str, Any]) -> Reply:
-    """A ``trace_part`` of the robot's last run: at most 1500 samples from ``start``."""
+    """A ``trace_part`` of the robot's last run: at most 1500 samples from ``start``; with
+    ``fields`` (a list, some of :data:`TRACE_COLUMNS`) only those per-sample lists."""
     ch = server.channel(msg)
     run = ch.run
     if run is None:
@@ -73,14 +78,24 @@ async def on_trace(server: "EmulatorServer", conn: "Connection", msg: dict[str, 
     count = msg.get("count", P.TRACE_PART_SAMPLES)
     if not isinstance(start, int) or start < 0 or not isinstance(count, int) or count <= 0:
         raise P.ProtocolError(P.E_BAD_MESSAGE, "trace takes integers start >= 0 and count > 0")
+    fields = msg.get("fields", TRACE_COLUMNS)
+    if not isinstance(fields, list | tuple) or not fields or any(f not in TRACE_COLUMNS for f in fields):
+        raise P.ProtocolError(P.E_BAD_MESSAGE, f"trace 'fields' is a non-empty list of {', '.join(TRACE_COLUMNS)}")
     count = min(count, P.TRACE_PART_SAMPLES)
     total = len(run.samples)
     part = run.samples[start:start + count]
-    return {"type": "trace_part", "robot": ch.name, "run": run.id, "state": run.state, "start": start,
-            "total": total, "dt_s": ch.controller.dt_s, "joint_names": list(ch.controller.joint_names),
-            "model": ch.controller.model_name,
-            "positions": [list(s.joints) for s in part], "tcp": [list(s.tcp) for s in part],
-            "arc_on": [bool(s.arc_on) for s in part], "line": [int(s.line) for s in part]}
+    out = {"type": "trace_part", "robot": ch.name, "run": run.id, "state": run.state, "start": start,
+           "total": total, "dt_s": ch.controller.dt_s, "joint_names": list(ch.controller.joint_names),
+           "model": ch.controller.model_name}
+    if "positions" in fields:
+        out["positions"] = [list(s.joints) for s in part]
+    if "tcp" in fields:
+        out["tcp"] = [list(s.tcp) for s in part]
+    if "arc_on" in fields:
+        out["arc_on"] = [bool(s.arc_on) for s in part]
+    if "line" in fields:
+        out["line"] = [int(s.line) for s in part]
+    return out
 
 
 async def on_set_deviation(server: "EmulatorServer", conn: "Connection", msg: dict[str, Any]) -> Reply:
