@@ -31,7 +31,6 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
-import re
 import struct
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
@@ -137,11 +136,20 @@ def _refuse_constant(name: str) -> float:
     raise ValueError(f"{name} is not a JSON number")
 
 
-_MAY_OVERFLOW = re.compile(rb"\d[eE]\+?\d|\d{300}")
-"""Where a JSON number could exceed the float range: a positive exponent, or a run of 300
-digits. Without either every number of a payload is below 1e300 in magnitude (no positive
-exponent, fewer than 300 integer digits), so it is parsed without the per-number check:
-the same values, the same errors, at the C parser's speed (a trace part holds 24,000)."""
+_DIGIT_SHAPES = bytes(ord("0") if chr(c).isdigit() and c < 128 else ord("e") if c in b"eE" else
+                      ord("+") if c == ord("+") else ord(" ") for c in range(256))
+"""Byte table for :func:`_may_overflow`: digits → ``0``, ``e``/``E`` → ``e``, ``+`` kept, all else a space."""
+
+
+def _may_overflow(payload: bytes) -> bool:
+    """Whether a JSON number of ``payload`` could exceed the float range: it has a positive
+    exponent (a digit, ``e``/``E``, an optional ``+``, a digit) or a run of 300 digits.
+    Without either every number is below 1e300 in magnitude (no positive exponent, fewer
+    than 300 integer digits), so the payload is parsed without the per-number check: the
+    same values, the same errors, at the C parser's speed (a trace part holds 24,000).
+    Found by byte translation and substring search (no per-character Python)."""
+    shape = payload.translate(_DIGIT_SHAPES)
+    return b"0e0" in shape or b"0e+0" in shape or b"0" * 300 in shape
 
 
 def _finite_float(text: str) -> float:
@@ -175,8 +183,8 @@ def message_from_payload(payload: bytes) -> dict[str, Any]:
     """
     try:
         text = payload.decode("utf-8")
-        # the per-number range check only where a number could overflow (see _MAY_OVERFLOW)
-        parse_float = _finite_float if _MAY_OVERFLOW.search(payload) else float
+        # the per-number range check only where a number could overflow (see _may_overflow)
+        parse_float = _finite_float if _may_overflow(payload) else float
         msg = json.loads(text, parse_constant=_refuse_constant, parse_float=parse_float)
     except (UnicodeDecodeError, ValueError) as exc:
         raise ProtocolError(E_BAD_FRAME, f"payload is not UTF-8 JSON: {str(exc)[:200]}") from None

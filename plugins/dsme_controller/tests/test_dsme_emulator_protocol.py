@@ -103,3 +103,11 @@ def test_a_trace_part_parses_to_the_very_floats_it_was_written_from():
     frame = encode_frame({"type": "trace_part", "positions": rows})
     msg = message_from_payload(frame[P.HEADER_BYTES:])
     assert msg["positions"] == rows and json.loads(frame[P.HEADER_BYTES:])["positions"] == rows
+
+
+@pytest.mark.parametrize("number, value", [("1.5e+3", 1500.0), ("2E2", 200.0), ("-7.25e-4", -7.25e-4),
+                                           ("9" * 299 + ".5", float("9" * 299 + ".5")), ("1e-400", 0.0)])
+def test_numbers_in_range_parse_to_their_values_on_either_path(number, value):
+    from olp_dsme_controller.protocol import message_from_payload
+
+    assert message_from_payload(b'{"type":"x","v":[' + number.encode() + b"]}")["v"] == [value]
