@@ -95,7 +95,8 @@ def free_configurations(world: "CollisionWorld", robot: str, q_samples_urdf, *, 
         raise RobotModelError(f"robot {robot}: clearances need the collision bounds: {exc}") from exc
     clr = world.geometry_clearances_m(robot, sensing)
     if world._plates:
-        objs = np.array([i for i in range(rob.n) if i != g.tip or tip_may_touch is not True], np.int64)
+        # the tool's geometries (last) first: near a plate most often, they end a row's test soonest
+        objs = np.array([i for i in range(rob.n) if i != g.tip or tip_may_touch is not True][::-1], np.int64)
         arrays = world.plate_boxes.arrays
     else:
         from olp_core.collision.bounds import PlateBoxes
