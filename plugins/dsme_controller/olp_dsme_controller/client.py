@@ -307,6 +307,27 @@ class DsmeClient:
                                       f"{'a valid ' if name in reply else ''}{name!r}")
         return reply
 
+    def _positions_of_f64(self, robot: str, part: dict[str, Any]) -> list[list[float]]:
+        """The rows of a ``trace_part``'s ``positions_f64`` (base64, little-endian float64,
+        ``len(joint_names)`` per row); a ControllerError when it is not that or not finite."""
+        import base64
+        import binascii
+
+        import numpy as np
+
+        dof = len(part["joint_names"])
+        try:
+            raw = base64.b64decode(part["positions_f64"], validate=True)
+        except (binascii.Error, ValueError):
+            raw = None
+        if raw is None or dof == 0 or len(raw) % (8 * dof):
+            raise ControllerError(f"controller at {self.endpoint} sent robot {robot}'s positions_f64 that are not "
+                                  f"base64 rows of {dof} float64 values")
+        rows = np.frombuffer(raw, "<f8").reshape(-1, dof)
+        if not np.isfinite(rows).all():
+            raise ControllerError(f"controller at {self.endpoint} sent robot {robot}'s positions that are not finite")
+        return rows.astype(float).tolist()
+
     def load_program(self, robot: str, name: str, parts: Mapping[str, bytes]) -> dict[str, Any]:
         """Transfer a program (parts ``pgm``, ``rpy``, ``rule``) to ``robot``; returns ``loaded``
         (``name``, ``sha256``, ``lines``)."""
@@ -368,12 +389,14 @@ class DsmeClient:
             time.sleep(poll_s)
 
     def trace(self, robot: str, *, max_samples: int = MAX_TRACE_SAMPLES,
-              fields: Iterable[str] | None = None) -> dict[str, Any]:
+              fields: Iterable[str] | None = None, binary: bool = False) -> dict[str, Any]:
         """The whole execution trace of the robot's last run, fetched part by part.
 
         ``fields``: only these per-sample lists (some of ``positions``, ``tcp``, ``arc_on``,
         ``line``; default all): a caller that does not need the TCP (the ``link`` stage)
-        saves the controller computing and sending it.
+        saves the controller computing and sending it. ``binary``: the positions travel as
+        exact float64 bytes (``positions_f64``, base64) instead of decimal text; the result
+        is the same.
 
         Returns
         -------
@@ -393,13 +416,21 @@ class DsmeClient:
         if not wanted or (fields is not None and set(fields) - set(columns)):
             raise ValueError(f"trace fields are some of {', '.join(columns)}, not {fields!r}")
         expect = {k: v for k, v in TRACE_PART_FIELDS.items() if k not in columns or k in wanted}
+        binary = binary and "positions" in wanted
+        if binary:
+            del expect["positions"]
+            expect["positions_f64"] = str
         out: dict[str, Any] | None = None
         start = 0
         while True:
             req: dict[str, Any] = {"type": "trace", "robot": robot, "start": start}
             if fields is not None:
                 req["fields"] = list(wanted)
+            if binary:
+                req["binary"] = True
             part = self._checked(self.request(req, expect=("trace_part",)), expect)
+            if binary:
+                part["positions"] = self._positions_of_f64(robot, part)
             n = len(part[wanted[0]])
             if any(len(part[k]) != n for k in wanted) or part["total"] > max_samples:
                 raise ControllerError(f"controller at {self.endpoint} sent a trace part of robot {robot} with "

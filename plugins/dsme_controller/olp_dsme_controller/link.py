@@ -167,7 +167,8 @@ class DsmeControllerLink(ControllerLink):
         for robot in started:
             run = runs[robot]
             status = client.wait_done(robot, timeout_s=o.run_timeout_s)
-            trace = client.trace(robot, fields=("positions", "arc_on", "line"))  # the trace file has no TCP
+            # the trace file has no TCP; the positions travel as exact float64 bytes
+            trace = client.trace(robot, fields=("positions", "arc_on", "line"), binary=True)
             run.executed = status["state"] == "done"
             run.lines_executed = status.get("lines_executed")
             run.cycle_time_s = status.get("cycle_time_s")

@@ -4,6 +4,7 @@ timeout, never a hang or a traceback. Loopback only; every fake peer stops on it
 
 from __future__ import annotations
 
+import base64
 import socket
 import struct
 import threading
@@ -352,3 +353,24 @@ def test_the_link_stage_reports_a_controller_that_goes_away_mid_run(tmp_path: Pa
         emu.stop()
     assert type(err) is ControllerError and f"127.0.0.1:{emu.port}" in str(err)
     assert took < 8.0
+
+
+@pytest.mark.parametrize("f64, expected", [("not base64!", "not base64 rows of 2 float64"),
+                                           (base64.b64encode(b"\0" * 24).decode(), "not base64 rows of 2 float64"),
+                                           (base64.b64encode(struct.pack("<2d", 1.0, float("nan"))).decode(),
+                                            "not finite")])
+def test_binary_trace_positions_that_are_not_float_rows_are_errors(f64, expected):
+    def behaviour(p: Peer) -> None:
+        p.greet()
+        while (m := p.next(3.0)) is not None:
+            if m["type"] == "trace":
+                p.send({"type": "trace_part", "id": m["id"], "robot": "R1", "model": "m", "dt_s": 0.016,
+                        "joint_names": ["a", "b"], "state": "done", "run": 1, "total": 1, "positions_f64": f64,
+                        "arc_on": [False], "line": [1]})
+
+    with FakeController(behaviour) as fake:
+        c = client(fake.port)
+        c.connect()
+        err, _ = timed(lambda: c.trace("R1", fields=("positions", "arc_on", "line"), binary=True))
+        assert isinstance(err, ControllerError) and expected in str(err)
+        c.close()

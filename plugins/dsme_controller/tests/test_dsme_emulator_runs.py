@@ -421,3 +421,12 @@ def test_a_trace_of_some_fields_is_those_lists_of_the_whole_trace(emu):
         with pytest.raises(ControllerReplyError) as err:
             c.request({"type": "trace", "robot": "R1", "fields": ["tcp", "speed"]})
         assert err.value.code == P.E_BAD_MESSAGE
+
+
+def test_a_binary_trace_is_the_decimal_one(emu):
+    with DsmeClient(emu.host, emu.port) as c:
+        _, whole = run(c, "R1", "W1", weld_program("W1", 1500.0))
+        fast = c.trace("R1", fields=("positions", "arc_on", "line"), binary=True)
+        assert fast["positions"] == whole["positions"] and fast["line"] == whole["line"]
+        part = c.request({"type": "trace", "robot": "R1", "binary": True, "count": 7})
+        assert "positions" not in part and len(part["positions_f64"]) == 4 * -(-7 * 10 * 8 // 3)

@@ -69,7 +69,9 @@ TRACE_COLUMNS = ("positions", "tcp", "arc_on", "line")
 
 async def on_trace(server: "EmulatorServer", conn: "Connection", msg: dict[str, Any]) -> Reply:
     """A ``trace_part`` of the robot's last run: at most 1500 samples from ``start``; with
-    ``fields`` (a list, some of :data:`TRACE_COLUMNS`) only those per-sample lists."""
+    ``fields`` (a list, some of :data:`TRACE_COLUMNS`) only those per-sample lists; with
+    ``binary`` true the positions as ``positions_f64``: base64 of the (n, dof) little-endian
+    float64 values, row by row (exact, and far cheaper to write and read than decimal text)."""
     ch = server.channel(msg)
     run = ch.run
     if run is None:
@@ -87,7 +89,14 @@ async def on_trace(server: "EmulatorServer", conn: "Connection", msg: dict[str, 
     out = {"type": "trace_part", "robot": ch.name, "run": run.id, "state": run.state, "start": start,
            "total": total, "dt_s": ch.controller.dt_s, "joint_names": list(ch.controller.joint_names),
            "model": ch.controller.model_name}
-    if "positions" in fields:
+    if "positions" in fields and msg.get("binary") is True:  # exact float64 columns, no decimal text
+        import base64
+
+        import numpy as np
+
+        rows = np.array([s.joints for s in part], "<f8").reshape(len(part), len(ch.controller.joint_names))
+        out["positions_f64"] = base64.b64encode(rows.tobytes()).decode("ascii")
+    elif "positions" in fields:
         out["positions"] = [list(s.joints) for s in part]
     if "tcp" in fields:
         out["tcp"] = [list(s.tcp) for s in part]
