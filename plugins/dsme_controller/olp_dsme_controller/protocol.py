@@ -136,6 +136,22 @@ def _refuse_constant(name: str) -> float:
     raise ValueError(f"{name} is not a JSON number")
 
 
+_DIGIT_SHAPES = bytes(ord("0") if chr(c).isdigit() and c < 128 else ord("e") if c in b"eE" else
+                      ord("+") if c == ord("+") else ord(" ") for c in range(256))
+"""Byte table for :func:`_may_overflow`: digits → ``0``, ``e``/``E`` → ``e``, ``+`` kept, all else a space."""
+
+
+def _may_overflow(payload: bytes) -> bool:
+    """Whether a JSON number of ``payload`` could exceed the float range: it has a positive
+    exponent (a digit, ``e``/``E``, an optional ``+``, a digit) or a run of 300 digits.
+    Without either every number is below 1e300 in magnitude (no positive exponent, fewer
+    than 300 integer digits), so the payload is parsed without the per-number check: the
+    same values, the same errors, at the C parser's speed (a trace part holds 24,000).
+    Found by byte translation and substring search (no per-character Python)."""
+    shape = payload.translate(_DIGIT_SHAPES)
+    return b"0e0" in shape or b"0e+0" in shape or b"0" * 300 in shape
+
+
 def _finite_float(text: str) -> float:
     value = float(text)
     if value in (float("inf"), float("-inf")):
@@ -166,7 +182,10 @@ def message_from_payload(payload: bytes) -> dict[str, Any]:
         (not fatal) for an ``id`` of another kind.
     """
     try:
-        msg = json.loads(payload.decode("utf-8"), parse_constant=_refuse_constant, parse_float=_finite_float)
+        text = payload.decode("utf-8")
+        # the per-number range check only where a number could overflow (see _may_overflow)
+        parse_float = _finite_float if _may_overflow(payload) else float
+        msg = json.loads(text, parse_constant=_refuse_constant, parse_float=parse_float)
     except (UnicodeDecodeError, ValueError) as exc:
         raise ProtocolError(E_BAD_FRAME, f"payload is not UTF-8 JSON: {str(exc)[:200]}") from None
     except RecursionError:

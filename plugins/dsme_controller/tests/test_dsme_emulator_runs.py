@@ -11,7 +11,9 @@ import pytest
 from olp_core.domain.cell import Gantry, RobotMount, Zone
 from olp_dsme_controller import protocol as P
 from olp_dsme_controller.client import ControllerReplyError, DsmeClient
+from olp_dsme_controller.collision_probe import RunCollisionProbe
 from olp_dsme_controller.controller import RobotController
+from olp_dsme_controller.runtime import ProgramRuntimeError
 from olp_dsme_controller.server import BackgroundEmulator
 from olp_dsme_controller.touch import BlockWorld, Deviation
 
@@ -309,3 +311,122 @@ def test_a_subscriber_joining_after_a_run_gets_the_next_run_from_its_first_sampl
     assert done is not None and done["run"] == started["run"] and done["state"] == "done"
     assert {m["run"] for m in states} == {started["run"]} and states[0]["k"] == 0
     assert len(states) + done["dropped"] == first["samples"]  # every sample sent or counted as skipped
+
+
+def _execute(mode: str, clearance_mm, approach_z: float):
+    c = RobotController.for_mount(MOUNTS[0], GANTRY, collision=mode, clearance_mm=clearance_mm)
+    ex = c.execute(c.program_from_parts("TCH", touch_program(approach_z)), world=block_world())
+    samples, error = [], None
+    try:
+        for s in ex:
+            samples.append(s)
+    except ProgramRuntimeError as exc:
+        error = (exc.code, exc.line, exc.message)
+    return samples, ex.report(), error
+
+
+def _every_due_sample(monkeypatch):
+    """Switch both collision-check shortcuts off: every due sample is asked with issues_at."""
+    calls = {"n": 0}
+    check = RunCollisionProbe.check
+
+    def counted(self, run, q):
+        calls["n"] += 1
+        return check(self, run, q)
+
+    def none_free(self, run, q_due):
+        return [False if f is not None else None for f in proven_free(self, run, q_due)]
+
+    proven_free = RunCollisionProbe.proven_free
+    monkeypatch.setattr(RunCollisionProbe, "proven_free", none_free)
+    monkeypatch.setattr(RunCollisionProbe, "settled", staticmethod(lambda run: False))
+    monkeypatch.setattr(RunCollisionProbe, "check", counted)
+    return calls
+
+
+@pytest.mark.parametrize("mode", ["report", "stop"])
+@pytest.mark.parametrize("clearance_mm, approach_z", [({"gas_nozzle": 8.0}, 450.0), (None, 150.0), (0, 150.0)])
+def test_collision_check_shortcuts_change_nothing(monkeypatch, mode, clearance_mm, approach_z):
+    """The due samples the bounds prove free and (report mode) the rest of a line already
+    reported are not asked; with both shortcuts off the run is the same."""
+    calls = {"n": 0}
+    check = RunCollisionProbe.check
+
+    def counted(self, run, q):
+        calls["n"] += 1
+        return check(self, run, q)
+
+    monkeypatch.setattr(RunCollisionProbe, "check", counted)
+    fast = _execute(mode, clearance_mm, approach_z)
+    asked_fast = calls["n"]
+    monkeypatch.undo()
+    every = _every_due_sample(monkeypatch)
+    slow = _execute(mode, clearance_mm, approach_z)
+    assert fast == slow  # the same samples (joints, TCP, arc, line), report and error
+    assert every["n"] > asked_fast  # the shortcuts skipped some exact queries
+    samples, report, error = fast
+    if mode == "report":
+        assert error is None and report["collisions"], report
+        lines = [c["line"] for c in report["collisions"]]
+        assert lines == sorted(set(lines))  # the first collision of each line, in order
+    else:
+        assert error is not None and error[0] == "collision" and not report["collisions"]
+
+
+def test_a_run_in_a_forked_worker_is_the_run_in_its_thread():
+    """Unpaced runs execute in forked worker processes by default; the samples (joints,
+    TCP, arc, line), the report and the error are those of the run in the channel's thread."""
+    from olp_dsme_controller.server import worker
+
+    assert worker.fork_available()
+    out = {}
+    for processes in (True, False):
+        with BackgroundEmulator(MOUNTS, gantry=GANTRY, speed=0, world=block_world(), processes=processes,
+                                controller_factory=controller_with({"gas_nozzle": 8.0})) as e:
+            with DsmeClient(e.host, e.port) as c:
+                got = [run(c, "R1", "TCH", touch_program()), run(c, "R1", "TCH", touch_program(approach_z=150.0)),
+                       run(c, "R2", "W2", weld_program("W2", 4200.0))]
+        out[processes] = [({k: v for k, v in st.items() if k not in ("run", "id")},
+                           {k: v for k, v in tr.items() if k not in ("run", "id")})
+                          for st, tr in got]
+    assert out[True] == out[False]
+    (touch, trace), (low, _), (weld, _) = out[True]
+    assert touch["state"] == low["state"] == "error" and weld["state"] == "done"
+    assert len(trace["positions"]) > worker.BATCH  # several batches from the worker
+    assert touch["error"]["line"] == 6 and low["error"]["line"] == 4
+
+
+def test_stop_reaches_a_run_in_a_forked_worker():
+    with BackgroundEmulator(MOUNTS[:1], gantry=GANTRY, speed=0) as e:
+        with DsmeClient(e.host, e.port) as c:
+            c.load_program("R1", "W1", weld_program("W1", 1500.0))
+            c.start("R1", speed=0)
+            st = c.stop("R1")
+            assert st["state"] in ("stopped", "done")
+            done = c.wait_done("R1", timeout_s=30)
+            assert done["state"] == st["state"] and done["samples"] == len(c.trace("R1")["positions"])
+            full, _ = run(c, "R1", "W1", weld_program("W1", 1500.0))
+            assert full["state"] == "done" and (st["state"] == "done" or done["samples"] < full["samples"])
+
+
+def test_a_trace_of_some_fields_is_those_lists_of_the_whole_trace(emu):
+    with DsmeClient(emu.host, emu.port) as c:
+        st, whole = run(c, "R1", "W1", weld_program("W1", 1500.0))
+        some = c.trace("R1", fields=("line", "positions", "arc_on"))
+        assert set(some) == set(whole) - {"tcp"} and len(some["positions"]) == st["samples"] > 1000
+        assert all(some[k] == whole[k] for k in some)
+        assert c.trace("R1", fields=["tcp"])["tcp"] == whole["tcp"]
+        with pytest.raises(ValueError):
+            c.trace("R1", fields=["speed"])
+        with pytest.raises(ControllerReplyError) as err:
+            c.request({"type": "trace", "robot": "R1", "fields": ["tcp", "speed"]})
+        assert err.value.code == P.E_BAD_MESSAGE
+
+
+def test_a_binary_trace_is_the_decimal_one(emu):
+    with DsmeClient(emu.host, emu.port) as c:
+        _, whole = run(c, "R1", "W1", weld_program("W1", 1500.0))
+        fast = c.trace("R1", fields=("positions", "arc_on", "line"), binary=True)
+        assert fast["positions"] == whole["positions"] and fast["line"] == whole["line"]
+        part = c.request({"type": "trace", "robot": "R1", "binary": True, "count": 7})
+        assert "positions" not in part and len(part["positions_f64"]) == 4 * -(-7 * 10 * 8 // 3)
