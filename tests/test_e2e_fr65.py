@@ -78,7 +78,9 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     for p in summary["programs"]:
         assert (out / p).is_file()
     whole = [m for m in summary["manual_welding"] if m["part"] == "whole"]
-    assert sum(r["seams"] for r in summary["robots"]) + len(whole) == 145
+    assert sum(r["seams"] for r in summary["robots"]) == 145  # the sequence gives every seam to a robot
+    planned = sum(r["seams"] for r in summary["plan"]["robots"].values())
+    assert planned + len(whole) == 145  # each is programmed or on the manual-welding list
 
 
 @pytest.mark.slow  # the whole fr65 job (about 4 minutes)

@@ -66,6 +66,8 @@ class RobotRepair:
     """The program's 16 ms samples as the check stage records them (a SampledTrajectory), or None."""
     labels: dict[int, tuple] = field(default_factory=dict)
     """Program line → (seam, motion), as the check stage labels its samples."""
+    kept: dict[str, TorchVariant] = field(default_factory=dict)
+    """Seam → the attitude its visit was kept with."""
 
 
 class VisitSweeper:
@@ -167,8 +169,8 @@ class _Builder:
         return None
 
     def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_variants: int,
-               max_alternatives: int, max_attempts: int, trims: list[tuple[float, float]] = ()
-               ) -> tuple[Any, list[VisitAttempt]]:
+               max_alternatives: int, max_attempts: int, trims: list[tuple[float, float]] = (),
+               hint: TorchVariant | None = None) -> tuple[Any, list[VisitAttempt]]:
         """First at most ``max_variants`` attitudes with the simulator's first way to weld
         them (what a controller choosing by the same rule does), then the attitudes again
         with their next ways. When the nominal attempt fails on the torch itself (its
@@ -176,7 +178,8 @@ class _Builder:
         that tilt the torch go first. An attitude the tool alone cannot weld (its tilt at
         roll 0, then the roll itself: :mod:`olp_core.plan.tool_filter`) is refused without
         a simulation. When no whole-seam attitude passes, the same again with the seam's
-        ends left to the welders, ``trims`` (start mm, end mm) in turn."""
+        ends left to the welders, ``trims`` (start mm, end mm) in turn. ``hint``: an
+        attitude to try first (the one an earlier plan of the same robot kept)."""
         from olp_core.simulate import blocks_of_program
 
         tries: list[VisitAttempt] = []
@@ -213,8 +216,14 @@ class _Builder:
 
         lean = max((abs(a) for a in travel_leans_deg(seam)), default=0.0)
         ease_step = min((v.ease_deg for v in variants if v.ease_deg > 0), default=0.0)
-        for trim in [(0.0, 0.0), *trims]:
+        levels = [(0.0, 0.0), *trims]
+        if hint is not None:
+            levels = [(hint.trim_start_mm, hint.trim_end_mm)] + [t for t in levels if t != (hint.trim_start_mm,
+                                                                                           hint.trim_end_mm)]
+        for trim in levels:
             queue = [replace(v, trim_start_mm=trim[0], trim_end_mm=trim[1]) for v in variants]
+            if hint is not None and trim == levels[0]:
+                queue = [hint, *[v for v in queue if v != hint]]
             if resorted:
                 queue.sort(key=lambda x: not x.tilts)
             while queue and n_var < max_variants:
@@ -259,6 +268,7 @@ def collision_free_program(
     sweeper: VisitSweeper | None, variants: list[TorchVariant], block_name: str, *, boxes=(), rays=None,
     max_variants: int = 24, max_alternatives: int = 4, max_attempts: int = 48,
     on_seam: Callable[[int, int], None] | None = None, trims: list[tuple[float, float]] = (),
+    hints: dict[str, TorchVariant] | None = None,
 ) -> RobotRepair:
     """The program of ``robot`` for ``visits`` (seam, reversed) in order, each visit with
     the first of ``variants`` (at most ``max_variants`` of them) and of the simulator's ways to weld it from one
@@ -267,6 +277,8 @@ def collision_free_program(
     ``sweeper`` finds free of collisions (``sweeper`` None: reachability only); at most
     ``max_attempts`` per visit. ``trims``: the (start, end) mm of a seam that may be left
     to the welders, in turn, where no attitude welds it whole (:attr:`SeamPlan.trim_mm`).
+    ``hints``: seam → the attitude to try first (an earlier plan's, when a robot is planned
+    again without some seams: the visits before the first one left out then replay at once).
 
     ``boxes``/``rays``: the plates for the via heights and touch pairs
     (:func:`olp_core.plan.steps.plan_visit`). Case-3 seams (seed 1) are skipped untried."""
@@ -284,7 +296,8 @@ def collision_free_program(
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
             report(done, len(visits))
             continue
-        kept, tries = b.search(seam, reversed_, variants, max_variants, max_alternatives, max_attempts, trims)
+        kept, tries = b.search(seam, reversed_, variants, max_variants, max_alternatives, max_attempts, trims,
+                               (hints or {}).get(seam.id))
         out.attempts[seam.id] = tries
         if kept is None:
             nominal = tries[0].problem if tries else "no variant tried"
@@ -300,6 +313,7 @@ def collision_free_program(
             out.untouched.append(SkippedSeam(seam=seam.id, robot=robot, reason=touch_problem))
         touched = any(st.kind == "touch" for st in frag)
         sp = seam_plan_of_result(res, reversed_, touched)
+        out.kept[seam.id] = v
         update: dict[str, Any] = {"attitude": v.describe(), "attempts": len(tries), "alternative": res.alternative}
         if v.trims:
             update["trim_mm"] = (v.trim_start_mm, v.trim_end_mm)

@@ -68,6 +68,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
         work.append((rs.robot, mount, ctx.robot_model(mount.model), visits))
 
     dropped: dict[str, dict[str, str]] = {r: {} for r, *_ in work}  # robot → seam → why (robot–robot)
+    hints: dict[str, dict] = {}  # robot → seam → the attitude an earlier round kept
 
     def plan_one(i: int, on_seam) -> "RobotRepair":
         robot, mount, model, visits = work[i]
@@ -77,7 +78,8 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
                                                           o.collision_margin_mm)
         return collision_free_program(robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
                                       max_variants=w.max_variants, max_alternatives=w.alternatives,
-                                      max_attempts=w.max_attempts, on_seam=on_seam, trims=trims)
+                                      max_attempts=w.max_attempts, on_seam=on_seam, trims=trims,
+                                      hints=hints.get(robot))
 
     order = [r for r, *_ in work]
     reps = dict(zip(order, run_per_robot(plan_one, order, o.workers, ctx)))
@@ -91,6 +93,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
             again = sorted(conflicts, key=order.index)
             for r in again:
                 dropped[r].update(conflicts[r])
+                hints[r] = dict(reps[r].kept)
             idx = [order.index(r) for r in again]
             reps.update(zip(again, run_per_robot(lambda j, on_seam, idx=idx: plan_one(idx[j], on_seam), again,
                                                  o.workers, ctx)))
