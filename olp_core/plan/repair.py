@@ -105,6 +105,22 @@ def _torch_problem(attempt: VisitAttempt, robot: str) -> bool:
     return first.startswith(f"{robot}/torch") and "plate" in first.split(" (")[0]
 
 
+def _failing_ends(tries: list[VisitAttempt], n_points: int) -> set[str]:
+    """The seam ends (``start``/``end``, forward) where the tool alone failed on untrimmed
+    attitudes (:mod:`olp_core.plan.tool_filter`'s "at the …"): a trim can only help there."""
+    out: set[str] = set()
+    for t in tries:
+        if t.simulated or t.variant.trims or not t.problem or " at the " not in t.problem:
+            continue
+        where = t.problem.rsplit(" at the ", 1)[1].split(" (", 1)[0]
+        if where in ("approach", "weld point 1") or (n_points > 2 and where == "weld 1-2"):
+            out.add("start")
+        elif where in ("retreat", f"weld point {n_points}") or (n_points > 2 and where == f"weld {n_points - 1}-"
+                                                                 f"{n_points}"):
+            out.add("end")
+    return out
+
+
 def _unweldable(state: dict) -> str:
     """Why no configuration welds the whole seam, from the attempt that got farthest."""
     best = state.get("best")
@@ -221,6 +237,10 @@ class _Builder:
             levels = [(hint.trim_start_mm, hint.trim_end_mm)] + [t for t in levels if t != (hint.trim_start_mm,
                                                                                            hint.trim_end_mm)]
         for trim in levels:
+            if trim != (0.0, 0.0) and hint is None:
+                ends = _failing_ends(tries, len(seam.points))
+                if not ((trim[0] > 0 and "start" in ends) or (trim[1] > 0 and "end" in ends)):
+                    continue  # the tool failed elsewhere (or not at all): leaving these ends does not help
             queue = [replace(v, trim_start_mm=trim[0], trim_end_mm=trim[1]) for v in variants]
             if hint is not None and trim == levels[0]:
                 queue = [hint, *[v for v in queue if v != hint]]
