@@ -67,9 +67,10 @@ def test_deck_every_point_is_checked_and_every_program_ran_on_the_controller(dec
 
 
 @pytest.mark.slow  # the whole deck job
-@pytest.mark.xfail(strict=True, reason="issue 11: the plan is verified on the drawing, but the controller "
-                                       "runs the block 3 mm / -2 mm off it and its collision check stops "
-                                       "programs on moves the touch search does not correct")
+@pytest.mark.xfail(strict=True, reason="issue 11: the verified plan welds 4 of the deck's 196 seams (a wall-end "
+                                       "lean slerped along a seam tilts the torch sideways, its nozzle 0.3 mm "
+                                       "inside its clearance), touches a web on the way home, and the "
+                                       "controller stops every program")
 def test_deck_is_collision_free_reachable_and_runs_to_end(deck_run):
     """Issue 11's target for the second block: 0 collisions and 0 unreachable points in the check
     stage and every program run to END with the controller's collision check on."""
