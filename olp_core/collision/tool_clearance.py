@@ -69,6 +69,27 @@ def _tool_geometries(world: "CollisionWorld", robot: str, sensing: bool):
     return out
 
 
+def _slacks_at(world: "CollisionWorld", tcp_pose_mm: np.ndarray, geoms: list):
+    """(slack mm, label, fcl distance result) of each of ``geoms`` with the TCP at
+    ``tcp_pose_mm`` ({W}, translation mm)."""
+    import fcl
+
+    t = np.asarray(tcp_pose_mm, float).copy()
+    t[:3, 3] = t[:3, 3] / 1000.0
+    for obj, rel, need_m, label, _ in geoms:
+        obj.setTransform(fcl_transform(t @ rel))
+        data = fcl.DistanceData(fcl.DistanceRequest())
+        world._plate_manager.distance(obj, data, fcl.defaultDistanceCallback)
+        yield (float(data.result.min_distance) - need_m) * 1000.0, label, data.result
+
+
+def _put_back(world: "CollisionWorld", robot: str) -> None:
+    """The tool objects are shared with the world's queries: put them back where the robot was placed."""
+    placed = world._robots[robot].placed_q
+    if placed is not None:
+        world._place(world._robots[robot], placed)
+
+
 def tool_slack_mm(world: "CollisionWorld", robot: str, tcp_poses_mm: Sequence[np.ndarray], *,
                   sensing: bool = False, coaxial: bool | None = None) -> np.ndarray:
     """The tool's smallest ``distance − clearance`` to the plates at each TCP pose (mm).
@@ -78,24 +99,13 @@ def tool_slack_mm(world: "CollisionWorld", robot: str, tcp_poses_mm: Sequence[np
     a turn about the TCP's z axis leaves where they are (the nozzle: its slack holds for
     every roll of the torch); False, only the others; None, all. ``inf`` per pose without
     plates. A geometry touching a plate counts its clearance and 1 m (fcl gives no depth)."""
-    import fcl
-
     poses = [np.asarray(p, float) for p in tcp_poses_mm]
     if not world._plates:
         return np.full(len(poses), np.inf)
     geoms = [g for g in _tool_geometries(world, robot, sensing) if coaxial is None or g[4] == coaxial]
-    out = np.full(len(poses), np.inf)
-    for k, pose in enumerate(poses):
-        t = pose.copy()
-        t[:3, 3] = t[:3, 3] / 1000.0
-        for obj, rel, need_m, _, _ in geoms:
-            obj.setTransform(fcl_transform(t @ rel))
-            data = fcl.DistanceData(fcl.DistanceRequest())
-            world._plate_manager.distance(obj, data, fcl.defaultDistanceCallback)
-            out[k] = min(out[k], (float(data.result.min_distance) - need_m) * 1000.0)
-    placed = world._robots[robot].placed_q
-    if placed is not None:  # the objects are shared with the world's queries: put them back
-        world._place(world._robots[robot], placed)
+    out = np.array([min((sl for sl, _, _ in _slacks_at(world, pose, geoms)), default=np.inf) for pose in poses],
+                   float)
+    _put_back(world, robot)
     return out
 
 
@@ -103,21 +113,10 @@ def worst_tool_body(world: "CollisionWorld", robot: str, tcp_pose_mm: np.ndarray
                     ) -> tuple[str, float, str]:
     """The tool geometry nearest its clearance at one TCP pose: (``robot/link``, slack mm,
     ``plate NAME``)."""
-    import fcl
-
-    t = np.asarray(tcp_pose_mm, float).copy()
-    t[:3, 3] = t[:3, 3] / 1000.0
     best = ("", float("inf"), "")
-    for obj, rel, need_m, label, _ in _tool_geometries(world, robot, sensing):
-        obj.setTransform(fcl_transform(t @ rel))
-        data = fcl.DistanceData(fcl.DistanceRequest())
-        world._plate_manager.distance(obj, data, fcl.defaultDistanceCallback)
-        s = (float(data.result.min_distance) - need_m) * 1000.0
-        if s < best[1] - 1e-9:
-            res = data.result
+    for sl, label, res in _slacks_at(world, tcp_pose_mm, _tool_geometries(world, robot, sensing)):
+        if sl < best[1] - 1e-9:
             k = world._plate_by_geom.get(id(res.o1), world._plate_by_geom.get(id(res.o2)))
-            best = (label, s, f"plate {world.plate_names[k]}" if k is not None else "a plate")
-    placed = world._robots[robot].placed_q
-    if placed is not None:
-        world._place(world._robots[robot], placed)
+            best = (label, sl, f"plate {world.plate_names[k]}" if k is not None else "a plate")
+    _put_back(world, robot)
     return best
