@@ -40,10 +40,9 @@ def zone_borders_mm(cell: "Cell") -> list[float]:
 
 
 def _between(a: "TeachingPoint", b: "TeachingPoint", s: float) -> "TeachingPoint":
-    from olp_core.motion.moves import rotations_from_rotvec, rotvec_from_rotation
+    from olp_core.motion.moves import rotation_between
 
-    ra, rb = matrix_from_rpy_deg(*a.rpy_deg), matrix_from_rpy_deg(*b.rpy_deg)
-    r = ra @ rotations_from_rotvec(s * rotvec_from_rotation(ra.T @ rb))
+    r = rotation_between(matrix_from_rpy_deg(*a.rpy_deg), matrix_from_rpy_deg(*b.rpy_deg), s)
     p = (1.0 - s) * np.asarray(a.position, float) + s * np.asarray(b.position, float)
     return a.model_copy(update={"role": "end", "position": tuple(round(float(x), 3) + 0.0 for x in p),
                                 "rpy_deg": tuple(round(float(x), 3) + 0.0 for x in rpy_deg_from_matrix(r))})

@@ -65,6 +65,13 @@ def rotvec_from_rotation(r) -> np.ndarray:
     return np.asarray(pin.log3(np.asarray(r, float)), float)
 
 
+def rotation_between(r0, r1, s: float) -> np.ndarray:
+    """The rotation a fraction ``s`` (0–1) of the way from ``r0`` to ``r1`` (slerp), as a
+    linear move turns the tool: ``r0 · exp(s · log(r0ᵀ r1))``."""
+    r0 = np.asarray(r0, float)
+    return r0 @ rotations_from_rotvec(s * rotvec_from_rotation(r0.T @ np.asarray(r1, float)))
+
+
 class Move:
     """A planned move: ``duration_s``, start and end configurations (controller values),
     and :meth:`positions_at` for any times in [0, duration]."""

@@ -196,6 +196,7 @@ class _Builder:
         a simulation. When no whole-seam attitude passes, the same again with the seam's
         ends left to the welders, ``trims`` (start mm, end mm) in turn. ``hint``: an
         attitude to try first (the one an earlier plan of the same robot kept)."""
+        from olp_core.plan.tool_filter import tool_problem
         from olp_core.simulate import blocks_of_program
 
         tries: list[VisitAttempt] = []
@@ -215,8 +216,6 @@ class _Builder:
                 return None
             for key in dict.fromkeys((replace(v, roll_deg=0.0, lift_mm=0.0), replace(v, lift_mm=0.0))):
                 if key not in verdicts:
-                    from olp_core.plan.tool_filter import tool_problem
-
                     try:
                         verdicts[key] = tool_problem(self.sweeper.world, self.robot,
                                                      seam_with_variant(seam, key, reversed_))

@@ -34,7 +34,7 @@ def _pose(tp: "TeachingPoint") -> np.ndarray:
 def weld_poses_mm(seam: "Seam", between: int = 3) -> list[tuple[str, np.ndarray]]:
     """(where, TCP pose in {W}, mm) along ``seam``: approach, the teaching points with
     ``between`` poses on each move between them, retreat."""
-    from olp_core.motion.moves import rotations_from_rotvec, rotvec_from_rotation
+    from olp_core.motion.moves import rotation_between
 
     pts = list(seam.points)
     out: list[tuple[str, np.ndarray]] = [("approach", _pose(seam.approach))]
@@ -43,11 +43,10 @@ def weld_poses_mm(seam: "Seam", between: int = 3) -> list[tuple[str, np.ndarray]
         out.append((f"weld point {k + 1}", t0))
         if k + 1 < len(pts):
             t1 = _pose(pts[k + 1])
-            w = rotvec_from_rotation(t0[:3, :3].T @ t1[:3, :3])
             for j in range(1, between + 1):
                 s = j / (between + 1)
                 t = np.eye(4)
-                t[:3, :3] = t0[:3, :3] @ rotations_from_rotvec(s * w)
+                t[:3, :3] = rotation_between(t0[:3, :3], t1[:3, :3], s)
                 t[:3, 3] = (1.0 - s) * t0[:3, 3] + s * t1[:3, 3]
                 out.append((f"weld {k + 1}-{k + 2}", t))
     out.append(("retreat", _pose(seam.retreat)))
