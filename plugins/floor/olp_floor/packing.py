@@ -63,14 +63,13 @@ def unfit_reasons(grid: Grid) -> dict[str, str]:
     floor_w, floor_h = (grid.W - grid.m) * g, (grid.H - grid.m) * g
     for b in grid.movable:
         shapes = grid.shapes[b.name]
-        smallest = min(shapes, key=lambda s: (max(s.w, s.h), s.w * s.h))
+        smallest = min(shapes, key=lambda s: (s.w * s.h, max(s.w, s.h)))
         dims = f"{(smallest.w - grid.m) * g:.0f} × {(smallest.h - grid.m) * g:.0f} mm"
         if not any(s.w <= grid.W and s.h <= grid.H for s in shapes):
             floor = f"{floor_w:.0f} × {floor_h:.0f} mm"
             out[b.name] = f"its footprint ({dims} at its best rotation) is larger than the floor ({floor})"
             continue
-        placement, left = _rectpack(grid, [b.name], {b.name: shapes[0]}, "MaxRectsBl")
-        if left:
+        if all(_rectpack(grid, [b.name], {b.name: s}, "MaxRectsBl")[1] for s in shapes):
             what = "the keep-outs and the fixed blocks" if grid.fixed else "the keep-outs"
             out[b.name] = f"no free place of {dims} between {what}"
     return out

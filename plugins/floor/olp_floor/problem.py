@@ -178,7 +178,7 @@ def candidate_angles(footprint: tuple[tuple[float, float], ...], rotation: Rotat
 
 
 def _snap_up(v: float, g: float) -> float:
-    return math.ceil(v / g - 1e-9) * g
+    return math.ceil(v / g - 1e-6) * g  # 1e-6 of a grid step: rounding noise of a rotation
 
 
 def shapes_of(block: BlockToPack, problem: FloorProblem) -> tuple[Shape, ...]:
