@@ -24,7 +24,8 @@ from olp_floor.problem import FloorProblem, Layout
 
 def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: int = 0, max_pieces: int = 40,
                      hint: Layout | None = None) -> Layout:
-    """The CP-SAT optimum (or the best found in ``time_limit_s``; ``status`` says which) of the
+    """The CP-SAT optimum (or the best found in ``time_limit_s`` of CP-SAT's deterministic
+    time; ``status`` says which) of the
     problem, as a :class:`Layout` scored like the heuristic's. ``hint``: a layout to start from."""
     from ortools.sat.python import cp_model
 
@@ -92,7 +93,9 @@ def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: in
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = 1  # one worker: the same problem and seed give the same layout
     solver.parameters.random_seed = seed
-    solver.parameters.max_time_in_seconds = float(time_limit_s)
+    # the limit in CP-SAT's deterministic time (work units of about a second), not wall time:
+    # a run that stops at the limit stops at the same point on any machine
+    solver.parameters.max_deterministic_time = float(time_limit_s)
     status = solver.Solve(model)
     placement = {}
     if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
