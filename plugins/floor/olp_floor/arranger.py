@@ -37,7 +37,7 @@ class PackerOptions(Options):
     grid_mm: float = Field(default=10.0, gt=0, le=1000, description="the grid the boxes are placed on")
     exact: Literal["auto", "off"] = Field(
         default="auto", description="auto: CP-SAT's exact optimum too when at most 5 blocks are to be placed")
-    exact_limit_s: float = Field(default=20.0, gt=0, le=3600,
+    exact_limit_s: float = Field(default=10.0, gt=0, le=3600,
                                  description="CP-SAT's deterministic time limit (its work units, about seconds)")
     speed_mm_s: float = Field(default=5.0, gt=0, le=1000, description="weld speed for the work estimate")
     trials: int = Field(default=48, ge=1, le=10000, description="rectpack candidate layouts")

@@ -80,6 +80,7 @@ class Grid:
         self.lengths = {b.name: np.array([w.length_mm for w in b.welds], dtype=float) for b in problem.blocks}
         self.obstacles: list[Box] = [self._outer_box(k.x_min_mm, k.y_min_mm, k.x_max_mm, k.y_max_mm)
                                      for k in problem.keep_outs]
+        self._work_cache: dict = {}
         self.fixed_work = np.zeros(len(self.zones))
         self.fixed_unreached = 0.0
         self.fixed_extent = (0.0, 0.0)
@@ -111,15 +112,41 @@ class Grid:
         import numpy as np
 
         xs = np.asarray(xs, dtype=float)
-        out = np.zeros(xs.shape[:-1] + (len(self.zones),)) if xs.ndim > 1 else np.zeros(len(self.zones))
-        held = np.zeros(xs.shape, dtype=bool)
-        for i in range(len(self.zones)):
-            inside = (xs >= self._lo[i]) & ((xs < self._hi[i]) | ((i == len(self.zones) - 1) & (xs == self._hi[i])))
-            inside &= ~held
-            held |= inside
-            out[..., i] = (inside * lengths).sum(axis=-1)
-        unreached = (~held * lengths).sum(axis=-1)
+        lengths = np.asarray(lengths, dtype=float)
+        nz = len(self.zones)
+        out = np.zeros(xs.shape[:-1] + (nz,))
+        if nz == 0 or xs.shape[-1] == 0:
+            return out, lengths.sum(axis=-1) if xs.shape[-1] else np.zeros(xs.shape[:-1])
+        # the first zone whose [x_min, x_max) holds x (the last zone also its x_max)
+        inside = (xs[..., None] >= self._lo) & ((xs[..., None] < self._hi) | self._last_closed(xs))
+        first = inside & (np.cumsum(inside, axis=-1) == 1)
+        out = np.einsum("...p,...pz->...z", lengths, first)
+        unreached = (lengths * ~inside.any(axis=-1)).sum(axis=-1)
         return out, unreached
+
+    def _last_closed(self, xs):
+        import numpy as np
+
+        flag = np.zeros(len(self.zones), dtype=bool)
+        flag[-1] = True
+        return (xs[..., None] == self._hi) & flag
+
+    def work_table(self, name: str, gs: GridShape):
+        """Block ``name``'s zone work at shape ``gs`` for every grid X its box can take on
+        the bin, array (X, zones) (cached: the work depends on X only)."""
+        import numpy as np
+
+        key = (name, gs.shape.rz_deg)
+        hit = self._work_cache.get(key)
+        if hit is None:
+            xs = np.arange(max(1, self.W - gs.w + 1))
+            wx = self.x0_mm + xs[:, None] * self.g + np.asarray(gs.shape.weld_dx_mm, dtype=float)[None, :]
+            hit = self._work_cache[key] = self.zone_work(wx, np.broadcast_to(self.lengths[name], wx.shape))[0]
+        return hit
+
+    def piece_work(self, name: str, gs: GridShape, x: int):
+        """The zone work (array) of block ``name`` at shape ``gs`` and grid X ``x``."""
+        return self.work_table(name, gs)[x]
 
     def weld_x(self, gs: GridShape, x: int):
         import numpy as np
@@ -131,8 +158,7 @@ class Grid:
         work = self.fixed_work.copy()
         ex, ey = self.fixed_extent
         for name, (gs, x, y) in placement.items():
-            w, _ = self.zone_work(self.weld_x(gs, x), self.lengths[name])
-            work += w
+            work += self.piece_work(name, gs, x)
             ex = max(ex, (x + gs.w - self.m) * self.g)
             ey = max(ey, (y + gs.h - self.m) * self.g)
         return score_tuple(n_not_fit, float(work.sum()), float(work.max()) if len(work) else 0.0, ex + ey)

@@ -12,9 +12,10 @@ Bssf, Baf, Blsf) in one order (by area, by weld length, by longest side, then se
 orders with seeded base rotations); rectpack may turn a box by a quarter. Keep-outs and fixed
 blocks are carved out of rectpack's free rectangles before packing, with its own split
 (``MaxRects._split``, private in rectpack 0.2.2, which ``pyproject.toml`` pins exactly).
-The local search then, block by block until nothing improves, turns a block by 180° in its
-box, slides it along X to the best free grid position (that is where the balance comes from:
-the zones run along X), and swaps blocks whose boxes are the same size.
+The local search then, block by block until nothing improves, moves a block to its best
+place with the others fixed — any rotation, any row starting on an edge of the floor, of a
+box or of an obstacle, the best free grid X on it (that is where the balance comes from: the
+zones run along X) — and swaps blocks whose boxes are the same size.
 """
 
 from __future__ import annotations
@@ -146,53 +147,52 @@ def _fits(grid: Grid, placement: Placement, name: str, gs: GridShape, x: int, y:
     return not any(me.overlaps(b) for b in _blockers(grid, placement, name))
 
 
-def _best_slide(grid: Grid, placement: Placement, name: str, n_left: int) -> tuple | None:
-    """The best X for ``name`` on its row (vectorised over every free grid X), as
-    (score, x), or None when it cannot move."""
+def _best_move(grid: Grid, placement: Placement, name: str, n_left: int) -> tuple | None:
+    """The best place for ``name`` with the others where they are: every rotation, every row
+    that starts on the floor's edge or on another box's or obstacle's top or bottom edge,
+    every free grid X on that row (vectorised). Returns (score, shape, x, y) or None."""
     import numpy as np
 
-    gs, x, y = placement[name]
-    xs = _free_xs(grid, placement, name, gs, y)
-    if len(xs) <= 1:
-        return None
-    others = {n: v for n, v in placement.items() if n != name}
     work = grid.fixed_work.copy()
     ex, ey = grid.fixed_extent
-    for n, (o, ox, oy) in others.items():
-        w, _ = grid.zone_work(grid.weld_x(o, ox), grid.lengths[n])
-        work = work + w
-        ex, ey = max(ex, (ox + o.w - grid.m) * grid.g), max(ey, (oy + o.h - grid.m) * grid.g)
-    ey = max(ey, (y + gs.h - grid.m) * grid.g)
-    cand = np.asarray(xs)
-    wx = grid.x0_mm + cand[:, None] * grid.g + np.asarray(gs.shape.weld_dx_mm, dtype=float)[None, :]
-    lens = np.broadcast_to(grid.lengths[name], wx.shape)
-    w = grid.zone_work(wx, lens)[0] if wx.shape[1] else np.zeros((len(cand), len(grid.zones)))
-    cycle = (work[None, :] + w).max(axis=1) if len(grid.zones) else np.zeros(len(cand))
-    compact = np.maximum(ex, (cand + gs.w - grid.m) * grid.g) + ey
-    keys = np.round(np.stack([-(work.sum() + w.sum(axis=1)), cycle, compact]), 3)
-    i = int(np.lexsort(keys[::-1])[0])
-    return (n_left, float(keys[0, i]), float(keys[1, i]), float(keys[2, i])), int(cand[i])
+    for n, (o, ox, oy) in placement.items():
+        if n != name:
+            work = work + grid.piece_work(n, o, ox)
+            ex, ey = max(ex, (ox + o.w - grid.m) * grid.g), max(ey, (oy + o.h - grid.m) * grid.g)
+    blockers = _blockers(grid, placement, name)
+    edges = {0} | {b.y + b.h for b in blockers}
+    best = None
+    for gs in grid.shapes[name]:
+        rows = sorted(edges | {b.y - gs.h for b in blockers})
+        for y in rows:
+            if y < 0 or y + gs.h > grid.H:
+                continue
+            xs = _free_xs(grid, placement, name, gs, y)
+            if not xs:
+                continue
+            cand = np.asarray(xs)
+            w = grid.work_table(name, gs)[cand]
+            cycle = (work[None, :] + w).max(axis=1) if len(grid.zones) else np.zeros(len(cand))
+            compact = np.maximum(ex, (cand + gs.w - grid.m) * grid.g) + max(ey, (y + gs.h - grid.m) * grid.g)
+            keys = np.round(np.stack([-(work.sum() + w.sum(axis=1)), cycle, compact]), 3)
+            i = int(np.lexsort(keys[::-1])[0])
+            s = (n_left, float(keys[0, i]), float(keys[1, i]), float(keys[2, i]))
+            if best is None or s < best[0]:
+                best = (s, gs, int(cand[i]), int(y))
+    return best
 
 
 def _improve(grid: Grid, placement: Placement, n_left: int, rounds: int = 6) -> None:
-    """Local search in place: 180° turns, slides along X, swaps of same-size boxes."""
+    """Local search in place: each block moved to its best place (any rotation, row, X),
+    swaps of same-size boxes, until nothing improves."""
     current = grid.score(placement, n_left)
     for _ in range(rounds):
         better = False
         for name in sorted(placement):
-            gs, x, y = placement[name]
-            for alt in grid.shapes[name]:
-                if alt is gs or not _fits(grid, placement, name, alt, x, y):
-                    continue
-                trial = {**placement, name: (alt, x, y)}
-                s = grid.score(trial, n_left)
-                if s < current:
-                    placement[name], current, better = (alt, x, y), s, True
-                    gs = alt
-            slide = _best_slide(grid, placement, name, n_left)
-            if slide is not None and slide[0] < current:
-                placement[name] = (placement[name][0], slide[1], y)
-                current, better = slide[0], True
+            move = _best_move(grid, placement, name, n_left)
+            if move is not None and move[0] < current:
+                placement[name] = (move[1], move[2], move[3])
+                current, better = move[0], True
         names = sorted(placement)
         for i, a in enumerate(names):
             for b in names[i + 1:]:
