@@ -21,6 +21,7 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.domain",
     "olp_core.domain.block",
     "olp_core.domain.cell",
+    "olp_core.domain.floor",  # BlockSet, FloorBlock: the read stage's blocks
     "olp_core.domain.plan",
     "olp_core.domain.program",
     "olp_core.domain.seam",
@@ -37,6 +38,12 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.commands",  # command_group, exit_with_error
     "olp_core.jobs",  # load_job: a command that reads a job's cell
     "olp_core.plugins",  # load_plugins: a command that needs the registry (robot models)
+    # a floor of several blocks (an arranger's building blocks)
+    "olp_core.floor",
+    "olp_core.floor.layout",  # footprint_mm, check_floor_layout, FloorLayoutError
+    "olp_core.floor.merge",  # floor_block, member_id
+    "olp_core.floor.place",  # placed_floor: markers, merge, layout check
+    "olp_core.floor.report",  # floor_sections
     # geometry
     "olp_core.geometry.arcs",
     "olp_core.geometry.raycast",

@@ -33,7 +33,7 @@ MAX_ARTIFACT_BYTES = 256 << 20
 
 def artifact_model(stage: str) -> type[BaseModel]:
     """The pydantic model of a stage's artifact (the stage table's: ``read`` →
-    :class:`~olp_core.domain.Block`, ...)."""
+    :class:`~olp_core.domain.BlockSet`, ``arrange`` → :class:`~olp_core.domain.Block`, ...)."""
     from olp_core.pipeline import stage_def
 
     return stage_def(stage).model
@@ -191,7 +191,7 @@ def check_artifacts_agree(artifacts: Mapping[str, BaseModel], cell: "Cell",
                           shown: Mapping[str, str | Path] | None = None) -> None:
     """Refuse saved artifacts that disagree with each other or with the job's ``cell``.
 
-    ``artifacts`` maps stage names (``read``, ``classify``, ``sequence``, ``plan``, ``check``,
+    ``artifacts`` maps stage names (``read``, ``arrange``, ``classify``, ``sequence``, ``plan``, ``check``,
     ``write``, ``link``) to their artifacts; only the pairs present are compared: seam ids
     unique and the seams of the block read (block name, joints); the sequence's robots in the
     cell, once each, and every seam of the seam set exactly once; the plan's, check's,
@@ -212,7 +212,7 @@ def _disagreements(a: Mapping[str, Any], cell: "Cell") -> Iterator[tuple[str, st
     """(stage of the artifact at fault, what is wrong, the stage to rerun from), first first."""
     robots = [r.name for r in cell.robots]
     in_cell = f"not a robot of the job's cell ({', '.join(robots)})"
-    block, seams, seq = a.get("read"), a.get("classify"), a.get("sequence")
+    block, seams, seq = a.get("arrange"), a.get("classify"), a.get("sequence")
     plan, check, write, link = a.get("plan"), a.get("check"), a.get("write"), a.get("link")
     seam_ids = [s.id for s in seams.seams] if seams is not None else None
     if seams is not None:
@@ -221,7 +221,7 @@ def _disagreements(a: Mapping[str, Any], cell: "Cell") -> Iterator[tuple[str, st
                 yield "classify", f"seam {sid!r} appears {n} times", "classify"
         if block is not None:
             if seams.block != block.name:
-                yield "classify", f"the seams are of block {seams.block!r}, read.json holds block {block.name!r}", \
+                yield "classify", f"the seams are of block {seams.block!r}, arrange.json holds block {block.name!r}", \
                     "classify"
             joints = {j.id for j in block.joints}
             for s in seams.seams:
@@ -285,7 +285,7 @@ def _program_disagreements(stage, neutral, written, block, seam_ids, owner, robo
         if prog.robot not in robots:
             yield stage, f"program {prog.name!r}: robot {prog.robot!r}: {in_cell}", stage
         if block is not None and prog.block != block.name:
-            yield stage, f"program {prog.name!r} is of block {prog.block!r}, read.json holds {block.name!r}", stage
+            yield stage, f"program {prog.name!r} is of block {prog.block!r}, arrange.json holds {block.name!r}", stage
         points = {p.name for p in prog.points}
         for i, step in enumerate(prog.steps):
             for ref in (step.point, step.via):
@@ -320,7 +320,8 @@ class SavedRun:
 
 def stage_fingerprint(spec: Any, job_folder: Path) -> str:
     """What a stage's artifact depends on in the job, as a sha256 hex digest: the
-    implementation (``spec.use``), its options and the content of its ``input`` file (resolved
+    implementation (``spec.use``), its options and the content of its ``input`` file (and of
+    each of its ``blocks``: the entry, its CAD file and marker file) (resolved
     against ``job_folder``; moving the file does not change the digest, editing it does).
 
     :param spec: a :class:`~olp_core.jobs.StageSpec` (``use``, ``options``, ``input``).
@@ -329,8 +330,9 @@ def stage_fingerprint(spec: Any, job_folder: Path) -> str:
     import json
 
     h = hashlib.sha256(json.dumps({"use": spec.use, "options": spec.options}, sort_keys=True, default=str).encode())
-    if spec.input:
-        p = Path(spec.input)
+
+    def content(rel: str) -> None:
+        p = Path(rel)
         p = p if p.is_absolute() else Path(job_folder) / p
         try:
             with open(p, "rb") as f:
@@ -338,6 +340,14 @@ def stage_fingerprint(spec: Any, job_folder: Path) -> str:
                     h.update(chunk)
         except OSError:
             h.update(b"\0unreadable")
+
+    if spec.input:
+        content(spec.input)
+    for block in getattr(spec, "blocks", None) or []:  # each block: its entry, its CAD file, its marker file
+        h.update(block.model_dump_json().encode())
+        for rel in (block.input, block.markers):
+            if rel:
+                content(rel)
     return h.hexdigest()
 
 

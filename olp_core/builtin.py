@@ -10,6 +10,13 @@ from olp_core import hookimpl
 
 
 @hookimpl
+def olp_register_arrangers(register):
+    from olp_core.floor.as_given import AsGivenArranger
+
+    register("as-given", AsGivenArranger)
+
+
+@hookimpl
 def olp_register_sequencers(register):
     from olp_core.sequencing.as_read import AsReadSequencer
 

@@ -42,6 +42,7 @@ if TYPE_CHECKING:
 __all__ = [
     "hookspec",
     "olp_register_cad_readers",
+    "olp_register_arrangers",
     "olp_register_geometry_classifiers",
     "olp_register_sequencers",
     "olp_register_planners",
@@ -76,6 +77,23 @@ def olp_register_cad_readers(register: Register) -> None:
         receives the file's first 4 KiB as bytes and returns True when it recognises
         the format (used by ``olp inspect`` without ``--reader``). Bad input raises
         :class:`olp_core.errors.CadFileError` with file, line and column.
+    """
+
+
+@hookspec
+def olp_register_arrangers(register: Register) -> None:
+    """Register block arrangers (stage ``arrange``).
+
+    :param register: call ``register(name, cls)`` with ``cls`` a subclass of
+        :class:`olp_core.stages.Arranger`. ``cls(options).run(inputs, ctx)`` receives
+        :class:`~olp_core.stages.ArrangeInputs` (``cad``: the
+        :class:`~olp_core.domain.BlockSet` the read stage read, each block in its own {O}
+        with the job's placement and marker file) and returns the floor, one
+        :class:`olp_core.domain.Block` (its {O} the floor frame, ids ``NAME.ID``,
+        ``members`` the placed blocks, ``left_off`` the others); it builds it with
+        :func:`olp_core.floor.place.placed_floor` (markers, merge, layout check). A job of
+        one ``input`` file gets its block unchanged. A job without an ``arrange`` stage
+        runs the built-in ``as-given``.
     """
 
 

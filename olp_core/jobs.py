@@ -11,17 +11,39 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from olp_core.domain.cell import Cell
+from olp_core.domain.cell import Cell, Placement
+from olp_core.domain.floor import BLOCK_NAME_PATTERN
 from olp_core.errors import JobFileError
 from olp_core.pipeline import stage_names
+
+IMPLIED_ARRANGER = "as-given"
+"""The arranger a job without an ``arrange`` stage runs (shown as ``as-given (implied)``)."""
+
+
+class BlockSpec(BaseModel):
+    """One block of a job's ``read`` stage (``blocks:``): its ``name`` (its ids become
+    ``NAME.ID``), its CAD ``input`` file, the reader's ``options`` for it (over the stage's
+    ``options``), its ``placement`` on the floor (mm, deg; ``z_mm`` the operator's height;
+    none: an arranger places it) and its ``markers`` file (the vision sensor's observations).
+    Paths are relative to the job file."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(pattern=BLOCK_NAME_PATTERN)
+    input: str
+    options: dict[str, Any] = Field(default_factory=dict)
+    placement: Placement | None = None
+    markers: str | None = None
+
 
 class StageSpec(BaseModel):
     """One stage of a job: which stage, which registered implementation, its options.
 
     ``input`` is the stage's input file (the CAD file for ``read``), relative to the
-    job file.
+    job file; ``blocks`` (``read`` only, instead of ``input``) lists several blocks
+    (:class:`BlockSpec`).
     """
 
     model_config = ConfigDict(extra="forbid")
@@ -29,7 +51,21 @@ class StageSpec(BaseModel):
     stage: str
     use: str
     input: str | None = None
+    blocks: list[BlockSpec] | None = Field(default=None, min_length=1)
     options: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("blocks")
+    @classmethod
+    def _unique_blocks(cls, v: list[BlockSpec] | None) -> list[BlockSpec] | None:
+        names = [b.name for b in v or []]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"block names must be unique, repeated: {', '.join(dup)}")
+        return v
+
+    def block_options(self, block: BlockSpec) -> dict[str, Any]:
+        """The reader's options for ``block``: the stage's ``options`` updated by the block's."""
+        return {**self.options, **block.options}
 
     @field_validator("stage")
     @classmethod
@@ -76,7 +112,7 @@ class Job(BaseModel):
         from olp_core.pipeline import requirements, stage_def
 
         order = stage_names()
-        names = [s.stage for s in stages]
+        names = [s.stage for s, _ in with_implied_stages(stages)]
         seen: set[str] = set()
         for i, n in enumerate(names):
             if n in seen:
@@ -89,15 +125,42 @@ class Job(BaseModel):
         if positions != sorted(positions):
             raise ValueError(f"stages must run in the order {' → '.join(order)}")
         for s in stages:
-            if stage_def(s.stage).takes_file and not s.input:
-                raise ValueError(f"the {s.stage!r} stage needs an 'input' file")
+            takes = stage_def(s.stage).takes_file
+            if takes and not s.input and not s.blocks:
+                raise ValueError(f"the {s.stage!r} stage needs an 'input' file (or 'blocks:', a list of name, input)")
+            if s.input and s.blocks:
+                raise ValueError(f"the {s.stage!r} stage takes 'input' (one block) or 'blocks' (several), not both")
+            if s.blocks and not takes:
+                raise ValueError(f"the {s.stage!r} stage takes no 'blocks': only the stage reading files does")
         return stages
+
+    @model_validator(mode="after")
+    def _floor_frame(self) -> "Job":
+        p = self.cell.placement
+        if any(s.blocks for s in self.stages) and (p.x_mm, p.y_mm, p.z_mm, p.rz_deg) != (0, 0, 0, 0):
+            raise ValueError("cell.placement: a job of several blocks ('blocks:') places each block itself; "
+                             "remove cell.placement (the floor frame is {W})")
+        return self
 
     def stage(self, name: str) -> StageSpec | None:
         for s in self.stages:
             if s.stage == name:
                 return s
         return None
+
+
+def with_implied_stages(stages: list[StageSpec]) -> list[tuple[StageSpec, bool]]:
+    """``stages`` with the stages a job implies, each with ``True`` when implied: a job that
+    reads files and has no ``arrange`` stage runs ``arrange: as-given`` right after ``read``
+    (a job of one block gets its block unchanged)."""
+    out = [(s, False) for s in stages]
+    if "arrange" not in stage_names() or any(s.stage == "arrange" for s in stages):
+        return out
+    for i, s in enumerate(stages):
+        if s.stage == "read":
+            out.insert(i + 1, (StageSpec(stage="arrange", use=IMPLIED_ARRANGER), True))
+            break
+    return out
 
 
 class LoadedJob(BaseModel):

@@ -70,8 +70,11 @@ class StageDef:
 
 STAGES: tuple[StageDef, ...] = (
     StageDef("read", "cad_reader", "CAD reader", stages.CadReader, "olp_register_cad_readers",
-             stages.ReadInputs, "block", domain.Block,
-             "the block (joints, welds, plates) from a CAD file"),
+             stages.ReadInputs, "cad", domain.BlockSet,
+             "the job's blocks (joints, welds, plates), each from its CAD file, in its own {O}"),
+    StageDef("arrange", "arranger", "block arranger", stages.Arranger, "olp_register_arrangers",
+             stages.ArrangeInputs, "block", domain.Block,
+             "the floor: every block placed (job, arranger or markers) and merged into one block"),
     StageDef("classify", "geometry_classifier", "geometry classifier", stages.GeometryClassifier,
              "olp_register_geometry_classifiers", stages.ClassifyInputs, "seams", domain.SeamSet,
              "one seam per weld: class, torch case, teaching points in {W}"),
@@ -133,7 +136,7 @@ def _state_model(table: tuple[StageDef, ...]) -> type[BaseModel]:
 
 def new_state() -> BaseModel:
     """An empty :class:`PipelineState` of the current table: one field per artifact
-    (``block``, ``seams``, ``sequence``, ``plan``, ``check``, ``programs``, ``link``,
+    (``cad``, ``block``, ``seams``, ``sequence``, ``plan``, ``check``, ``programs``, ``link``,
     ``scene``), typed with the artifact's model; assigning another type is an error."""
     return _state_model(STAGES)()
 
@@ -179,7 +182,7 @@ def markdown_table() -> str:
     for s in STAGES:
         ins = ", ".join(a + ("" if req else " (optional)") for a, req in s.input_fields())
         if s.takes_file:
-            ins = "the job's `input` file" + (", " + ins if ins else "")
+            ins = "the job's `input` file (or `blocks:`)" + (", " + ins if ins else "")
         rows.append(f"| `{s.name}` | `{s.base.__name__}` | `{s.hook}` | {ins} | `{s.artifact}`: "
                     f"`{s.model.__name__}` | {s.summary} |")
     return "\n".join(rows)

@@ -47,7 +47,7 @@ def _stages_table(s: dict) -> Table:
         stages.add_column(col)
     stages.add_column("time (s)", justify="right")
     for t in s["stages"]:
-        stages.add_row(t["stage"], t["use"], t["plugin"],
+        stages.add_row(t["stage"], t["use"] + (" (implied)" if t.get("implied") else ""), t["plugin"],
                        f"{t['seconds']:.3f}" + ("" if t.get("rerun", True) else " (saved)"))
     return stages
 

@@ -34,6 +34,8 @@ class StageTiming:
     plugin: str
     seconds: float
     rerun: bool = True
+    implied: bool = False
+    """The job does not name the stage; it runs because the job implies it (``arrange: as-given``)."""
 
 
 @dataclass
@@ -68,9 +70,35 @@ def default_output(loaded: LoadedJob) -> Path:
     return Path("out") / loaded.job.name
 
 
+def read_blocks(bound: BoundStage, impl: Any, ctx: StageContext) -> Any:
+    """The read stage: its reader run once per block of the job (``blocks:``, each with its
+    own options, placement and marker file) or on the job's one ``input`` file (that block
+    named as the reader names it, placed by ``cell.placement``), collected into a
+    :class:`~olp_core.domain.BlockSet`."""
+    from olp_core.domain import Block, BlockSet, FloorBlock
+    from olp_core.stages import ReadInputs
+
+    def one(reader: Any, rel: str) -> Block:
+        block = reader.run(ReadInputs(ctx.resolve(rel)), ctx)
+        if not isinstance(block, Block):
+            raise TypeError(f"returned {type(block).__name__}, expected Block")
+        return block
+
+    spec = bound.spec
+    if not spec.blocks:
+        block = one(impl, spec.input)
+        return BlockSet(blocks=[FloorBlock(name=block.name, block=block, placement=ctx.cell.placement)],
+                        single_input=True)
+    return BlockSet(blocks=[FloorBlock(name=b.name, block=one(bound.entry.impl(opts), b.input), placement=b.placement,
+                                       markers=str(ctx.resolve(b.markers)) if b.markers else None)
+                            for b, opts in zip(spec.blocks, bound.block_options, strict=True)])
+
+
 def _execute(bound: BoundStage, impl: Any, ctx: StageContext, state: BaseModel) -> BaseModel:
     """Run one stage: its inputs taken from ``state`` as the stage table says."""
     sdef = stage_def(bound.spec.stage)
+    if sdef.takes_file:
+        return read_blocks(bound, impl, ctx)
     path = ctx.resolve(bound.spec.input) if bound.spec.input else None
     try:
         inputs = inputs_for(sdef, state, path)
@@ -114,7 +142,9 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
         start = names.index(from_stage)
         if start and not target.is_dir():
             raise UserInputError(f"--from {from_stage}: output folder {target} does not exist; run the whole job first")
-    inputs = [loaded.path] + [loaded.resolve(b.spec.input) for b in valid.stages if b.spec.input]
+    inputs = [loaded.path] + [loaded.resolve(b.spec.input) for b in valid.stages if b.spec.input] + [
+        loaded.resolve(rel) for b in valid.stages for blk in b.spec.blocks or [] for rel in (blk.input, blk.markers)
+        if rel]
     check_output_target(target, inputs)
     run_seed = job.seed if seed is None else seed
     timings: list[StageTiming] = []
@@ -131,7 +161,7 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
             setattr(state, stage_def(bound.spec.stage).artifact, saved.artifacts[bound.spec.stage])
             t = previous.get(bound.spec.stage)
             timings.append(StageTiming(bound.spec.stage, bound.spec.use, bound.entry.plugin,
-                                       t if t is not None else 0.0, rerun=False))
+                                       t if t is not None else 0.0, rerun=False, implied=bound.implied))
         hook = plugins.pm.hook
         for bound in valid.stages[start:]:
             spec = bound.spec
@@ -157,7 +187,7 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
             p = ctx.output_path(ARTIFACTS, f"{spec.stage}.json")
             p.write_text(artifact.model_dump_json(indent=2) + "\n", encoding="utf-8")
             record_stage_files(tmp, spec.stage, spec.use, stage_fingerprint(spec, loaded.folder))
-            timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
+            timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds, implied=bound.implied))
         sections = report_sections(valid, state, ctx)
         manual = write_manual_list(state, ctx, job.name)
         summary = build_summary(loaded, ctx, state, timings, sections, manual=manual,

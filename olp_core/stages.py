@@ -8,7 +8,7 @@ before anything runs. Every stage has the same method shape::
 
 ``inputs`` is the stage's frozen ``…Inputs`` dataclass: its fields are the artifacts of
 earlier stages the stage receives (named as :data:`olp_core.pipeline.STAGES` names them:
-``block``, ``seams``, ``sequence``, ``plan``, ``check``, ``programs``, ``link``) — a stage
+``cad``, ``block``, ``seams``, ``sequence``, ``plan``, ``check``, ``programs``, ``link``) — a stage
 sees nothing else of the run. ``ctx`` (:class:`~olp_core.context.StageContext`) gives the
 cell, the seed, the output folder, robot models, warnings and progress.
 """
@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 if TYPE_CHECKING:
     from olp_core.context import StageContext
-    from olp_core.domain import Block, Plan, ProgramSet, SeamSet, Sequence
+    from olp_core.domain import Block, BlockSet, Plan, ProgramSet, SeamSet, Sequence
     from olp_core.sections import ReportSection
 
 
@@ -72,8 +72,17 @@ class ReadInputs:
 
 
 @dataclass(frozen=True)
+class ArrangeInputs:
+    """``cad``: the read stage's blocks, each in its own {O}, with the job's placement and
+    marker file of each."""
+
+    cad: "BlockSet"
+
+
+@dataclass(frozen=True)
 class ClassifyInputs:
-    """``block``: the read stage's block ({O}, mm)."""
+    """``block``: the arrange stage's block ({O}, mm): the block as read, or the floor of
+    several blocks."""
 
     block: "Block"
 
@@ -156,6 +165,22 @@ class CadReader(Implementation):
     def read(self, path: Path, ctx: "StageContext | None" = None) -> "Block":
         """``run(ReadInputs(path), ctx)``: read one file (for library use)."""
         return self.run(ReadInputs(Path(path)), ctx)
+
+
+class Arranger(Implementation):
+    """Arranges the job's blocks on the floor and merges them into one
+    :class:`~olp_core.domain.Block` (the floor, its {O} the floor frame); a job of one
+    block gets that block. Ends with :func:`olp_core.floor.place.placed_floor` (markers,
+    merge, layout check). Its report has the ``floor`` section
+    (:func:`olp_core.floor.report.floor_sections`)."""
+
+    @abstractmethod
+    def run(self, inputs: ArrangeInputs, ctx: "StageContext") -> "Block": ...
+
+    def report_sections(self, artifact: BaseModel) -> list["ReportSection"]:
+        from olp_core.floor.report import floor_sections
+
+        return floor_sections(artifact)  # type: ignore[arg-type]
 
 
 class GeometryClassifier(Implementation):

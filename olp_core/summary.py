@@ -1,7 +1,9 @@
 """``summary.json``: what a run did, in a stable, documented shape.
 
 Keys (later stages add theirs; these stay): ``job``, ``seed``, ``stages`` (each
-``stage``, ``use``, ``plugin``, ``seconds``), ``block``, ``seams`` (``count``,
+``stage``, ``use``, ``plugin``, ``seconds``, ``rerun``, ``implied``), ``block``, ``floor``
+(a job of several blocks: ``members``, the blocks on the floor with their poses, and
+``left_off``, each with its ``reason``), ``seams`` (``count``,
 ``by_class``, ``by_case``), ``robots`` (per robot: ``seams``, ``weld_mm``,
 ``travel_mm``, ``cycle_time_s`` (the controller's when it executed the program, else the
 check stage's simulation), ``joint_travel_deg``, reachability), ``sequence``,
@@ -42,7 +44,8 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, st: Any, timings: list,
         "job_file": str(loaded.path),
         "seed": ctx.seed,
         "stages": [
-            {"stage": t.stage, "use": t.use, "plugin": t.plugin, "seconds": round(t.seconds, 4), "rerun": t.rerun}
+            {"stage": t.stage, "use": t.use, "plugin": t.plugin, "seconds": round(t.seconds, 4), "rerun": t.rerun,
+             "implied": t.implied}
             for t in timings
         ],
     }
@@ -51,6 +54,9 @@ def build_summary(loaded: LoadedJob, ctx: StageContext, st: Any, timings: list,
         out["block"] = {"name": b.name, "joints": len(b.joints), "welds": len(b.welds()),
                         "weld_length_mm": _r(sum(w.length_mm for w in b.welds())),
                         "plates": len(b.geometry.meshes)}
+        if b.members or b.left_off:
+            out["floor"] = {"members": [m.model_dump(mode="json") for m in b.members],
+                            "left_off": [m.model_dump(mode="json") for m in b.left_off]}
     if st.seams is not None:
         seams = st.seams.seams
         out["seams"] = {

@@ -9,7 +9,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from olp_core.errors import UnknownImplementationError
-from olp_core.jobs import JobProblem, JobValidationError, LoadedJob, StageSpec, format_loc
+from olp_core.jobs import JobProblem, JobValidationError, LoadedJob, StageSpec, format_loc, with_implied_stages
 from olp_core.plugins import Plugins, kind_for_stage
 from olp_core.registry import Entry
 
@@ -22,6 +22,11 @@ class BoundStage:
     index: int
     entry: Entry
     options: BaseModel
+    implied: bool = False
+    """The job does not name this stage: it runs because the job implies it
+    (:func:`olp_core.jobs.with_implied_stages`)."""
+    block_options: tuple[BaseModel, ...] = ()
+    """The read stage of a job of ``blocks:``: the reader's validated options per block."""
 
     def instantiate(self) -> Any:
         return self.entry.impl(self.options)
@@ -45,7 +50,10 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
     bound: list[BoundStage] = []
     job = loaded.job
     reg = plugins.registry
-    for i, spec in enumerate(job.stages):
+    written = 0
+    for n, (spec, implied) in enumerate(with_implied_stages(job.stages)):
+        i = written if not implied else max(written - 1, 0)
+        written += 0 if implied else 1
         kind = kind_for_stage(spec.stage)
         assert kind is not None  # the Job model checked the stage name
         try:
@@ -53,20 +61,25 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
         except UnknownImplementationError as exc:
             problems.append(_problem(loaded, ("stages", i, "use"), exc.message))
             continue
-        try:
-            opts = entry.impl.Options.model_validate(spec.options)
-        except ValidationError as exc:
-            for err in exc.errors():
-                loc = ("stages", i, "options", *err.get("loc", ()))
-                msg = ("unknown option" if err.get("type") == "extra_forbidden"
-                       else err.get("msg", "invalid").removeprefix("Value error, "))
-                problems.append(_problem(loaded, loc, f"{msg} (options of {kind.label} {spec.use!r})"))
+        opts = _options(loaded, problems, entry, kind.label, spec.use, spec.options, ("stages", i, "options"))
+        block_opts: list[BaseModel] = []
+        for b, block in enumerate(spec.blocks or []):
+            loc = ("stages", i, "blocks", b)
+            if opts is not None:  # else the stage's own options are the problem, reported once
+                o = _options(loaded, problems, entry, kind.label, spec.use, spec.block_options(block),
+                             (*loc, "options"))
+                if o is not None:
+                    block_opts.append(o)
+            for key, rel in (("input", block.input), ("markers", block.markers)):
+                if rel is not None and not loaded.resolve(rel).is_file():
+                    problems.append(_problem(loaded, (*loc, key), _not_an_input_file(loaded.resolve(rel), key)))
+        if opts is None or len(block_opts) != len(spec.blocks or []):
             continue
         if spec.input is not None:
             p = loaded.resolve(spec.input)
             if not p.is_file():
                 problems.append(_problem(loaded, ("stages", i, "input"), _not_an_input_file(p)))
-        bound.append(BoundStage(spec, i, entry, opts))
+        bound.append(BoundStage(spec, n, entry, opts, implied=implied, block_options=tuple(block_opts)))
     for i, robot in enumerate(job.cell.robots):
         if robot.model not in reg.names("robot_model"):
             choices = ", ".join(reg.names("robot_model")) or "none"
@@ -82,6 +95,19 @@ def job_problems(loaded: LoadedJob, plugins: Plugins) -> tuple[list[JobProblem],
     return problems, bound
 
 
+def _options(loaded: LoadedJob, problems: list[JobProblem], entry: Entry, label: str, use: str,
+             options: dict[str, Any], loc: tuple) -> BaseModel | None:
+    """``options`` validated by ``entry``'s ``Options``, or ``None`` with its problems added."""
+    try:
+        return entry.impl.Options.model_validate(options)
+    except ValidationError as exc:
+        for err in exc.errors():
+            msg = ("unknown option" if err.get("type") == "extra_forbidden"
+                   else err.get("msg", "invalid").removeprefix("Value error, "))
+            problems.append(_problem(loaded, (*loc, *err.get("loc", ())), f"{msg} (options of {label} {use!r})"))
+        return None
+
+
 def validate_job(loaded: LoadedJob, plugins: Plugins) -> ValidJob:
     """Validate ``loaded`` completely; raise :class:`JobValidationError` listing every problem."""
     problems, bound = job_problems(loaded, plugins)
@@ -90,7 +116,7 @@ def validate_job(loaded: LoadedJob, plugins: Plugins) -> ValidJob:
     return ValidJob(loaded, bound)
 
 
-def _not_an_input_file(p: "Path") -> str:
+def _not_an_input_file(p: "Path", key: str = "input") -> str:
     """Why ``p`` (not a regular file) cannot be a stage's input: missing, a folder, a FIFO, a device."""
     from olp_core.errors import UserInputError
     from olp_core.limits import check_regular_file
@@ -99,5 +125,5 @@ def _not_an_input_file(p: "Path") -> str:
         check_regular_file(p, what="an input file")
     except UserInputError as exc:
         if exc.message != "file not found":
-            return f"input {p}: {exc.message}"  # was 'input file not found' for /dev/zero or a FIFO
-    return f"input file not found: {p}"
+            return f"{key} {p}: {exc.message}"  # was 'input file not found' for /dev/zero or a FIFO
+    return f"{key} file not found: {p}"

@@ -11,8 +11,10 @@ from olp_core.validate import job_problems, validate_job
 
 def test_toy_job_validates(toy_job, toy_plugins):
     valid = validate_job(load_job(toy_job), toy_plugins)
-    assert [b.spec.stage for b in valid.stages] == ["read", "classify", "sequence", "plan", "write"]
-    assert valid.stages[4].options.suffix == ".txt"
+    assert [b.spec.stage for b in valid.stages] == ["read", "arrange", "classify", "sequence", "plan", "write"]
+    assert [b.implied for b in valid.stages] == [False, True, False, False, False, False]
+    assert valid.stages[1].spec.use == "as-given"
+    assert valid.stages[5].options.suffix == ".txt"
 
 
 def test_unknown_top_level_key_is_named_with_its_line(write_job):

@@ -130,9 +130,10 @@ def test_lifecycle_hooks_run_in_order(toy_plugins, toy_job, tmp_path):
     toy_plugins.pm.register(Spy(), name="spy")
     run_job(load_job(toy_job), toy_plugins, out=tmp_path / "out")
     assert calls == [  # with the number of artifacts the state holds before each stage
-        "before read (0)", "after read Block",
-        "before classify (1)", "after classify SeamSet",
-        "before sequence (2)", "after sequence Sequence",
-        "before plan (3)", "after plan Plan",
-        "before write (4)", "after write ProgramSet",
+        "before read (0)", "after read BlockSet",
+        "before arrange (1)", "after arrange Block",
+        "before classify (2)", "after classify SeamSet",
+        "before sequence (3)", "after sequence Sequence",
+        "before plan (4)", "after plan Plan",
+        "before write (5)", "after write ProgramSet",
     ]

@@ -17,11 +17,13 @@ def test_run_writes_artifacts_summary_and_programs(toy_job, toy_plugins, tmp_pat
     out = tmp_path / "out"
     result = run_job(load_job(toy_job), toy_plugins, out=out)
     assert sorted(p.name for p in (out / "artifacts").iterdir()) == [
-        "classify.json", "plan.json", "read.json", "sequence.json", "write.json"]
+        "arrange.json", "classify.json", "plan.json", "read.json", "sequence.json", "write.json"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["job"] == "toyjob" and summary["seed"] == 3
     assert [(s["stage"], s["use"]) for s in summary["stages"]] == [
-        ("read", "toy"), ("classify", "toy"), ("sequence", "as-read"), ("plan", "standard"), ("write", "toy")]
+        ("read", "toy"), ("arrange", "as-given"), ("classify", "toy"), ("sequence", "as-read"), ("plan", "standard"),
+        ("write", "toy")]
+    assert [s["implied"] for s in summary["stages"]] == [False, True, False, False, False, False]
     assert all(s["seconds"] >= 0 for s in summary["stages"])
     assert summary["seams"] == {"count": 2, "by_class": {"horizontal_line": 2}, "by_case": {"4": 2},
                                 "length_mm": 2000.0}
@@ -45,7 +47,7 @@ def test_rerun_from_a_stage_loads_earlier_artifacts(toy_job, toy_plugins, tmp_pa
     run_job(load_job(toy_job), toy_plugins, out=out)
     before = (out / "artifacts" / "read.json").read_bytes()
     res = run_job(load_job(toy_job), toy_plugins, out=out, from_stage="sequence")
-    assert [t.rerun for t in res.timings] == [False, False, True, True, True]
+    assert [t.rerun for t in res.timings] == [False, False, False, True, True, True]
     assert (out / "artifacts" / "read.json").read_bytes() == before
     assert res.state.block.name == "block"
 

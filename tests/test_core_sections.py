@@ -120,10 +120,10 @@ def test_the_runner_reports_each_stage_and_the_planner_its_robots(tmp_path):
     rec = Recorder()
     run_job(load_job(write_toy_job(tmp_path)), toy_plugins(), out=tmp_path / "o", progress=rec)
     stages = [e for e in rec.events if e[0] == "stage"]
-    assert stages == [("stage", "read: toy", 0, 5), ("stage", "classify: toy", 1, 5),
-                      ("stage", "sequence: as-read", 2, 5), ("stage", "plan: standard", 3, 5),
-                      ("stage", "write: toy", 4, 5)]
-    plan_tasks = rec.events[rec.events.index(stages[3]) + 1:rec.events.index(stages[4])]
+    assert stages == [("stage", "read: toy", 0, 6), ("stage", "arrange: as-given", 1, 6),
+                      ("stage", "classify: toy", 2, 6), ("stage", "sequence: as-read", 3, 6),
+                      ("stage", "plan: standard", 4, 6), ("stage", "write: toy", 5, 6)]
+    plan_tasks = rec.events[rec.events.index(stages[4]) + 1:rec.events.index(stages[5])]
     assert ("task", "R1: seams", 0, 2) in plan_tasks and ("task", "R1: seams", 2, 2) in plan_tasks
 
 

@@ -82,11 +82,11 @@ def test_a_toy_stage_kind_added_by_one_table_entry_runs_in_a_job(estimate_stage,
     # retreat (1 via before the first seam, 2 between seams); a via and home at the end
     assert res.state.estimate == Estimate(steps=26, moves=14)
     assert json.loads((out / "artifacts" / "estimate.json").read_text()) == {"steps": 26, "moves": 14}
-    assert [t["stage"] for t in res.summary["stages"]] == ["read", "classify", "sequence", "plan", "estimate",
-                                                           "write"]
+    assert [t["stage"] for t in res.summary["stages"]] == ["read", "arrange", "classify", "sequence", "plan",
+                                                           "estimate", "write"]
     again = run_job(load_job(job), plugins, out=out, from_stage="write")
     assert again.state.estimate == Estimate(steps=26, moves=14)
-    assert [t.rerun for t in again.timings] == [False] * 5 + [True]
+    assert [t.rerun for t in again.timings] == [False] * 6 + [True]
 
 
 def test_the_toy_stage_kind_is_validated_like_any_other(estimate_stage, tmp_path):

@@ -64,9 +64,10 @@ def test_a_run_writes_a_marker_naming_the_job_and_the_files_of_each_stage(toy_pl
     marker = json.loads((out / MARKER).read_text())
     assert marker["olp_output"] == FORMAT == 1 and marker["job"] == "toyjob"
     assert {s: r["use"] for s, r in marker["stages"].items()} == {
-        "read": "toy", "classify": "toy", "sequence": "as-read", "plan": "standard", "write": "toy"}
+        "read": "toy", "arrange": "as-given", "classify": "toy", "sequence": "as-read", "plan": "standard",
+        "write": "toy"}
     assert marker["stages"]["write"]["files"] == ["programs/block_R1.txt"]
-    assert [marker["stages"][s]["files"] for s in ("read", "classify", "sequence", "plan")] == [[], [], [], []]
+    assert [marker["stages"][s]["files"] for s in ("read", "arrange", "classify", "sequence", "plan")] == [[]] * 5
     assert marker["other_files"] == ["manual_welding.csv", "manual_welding.md"]  # written by the core after the stages
     first = tree(out)
     assert invoke(toy_plugins, "run", toy_job, "--out", out).exit_code == 0

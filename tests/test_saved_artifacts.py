@@ -77,7 +77,7 @@ def test_a_rerun_after_renaming_the_robot_keeps_no_program_of_the_old_name(toy_p
 
 
 def test_a_rerun_after_the_block_was_renamed_keeps_no_program_of_the_old_block(toy_plugins, toy_job, out):
-    edit(out / "artifacts" / "read.json", lambda d: d.update(name="other"))
+    edit(out / "artifacts" / "arrange.json", lambda d: d.update(name="other"))
     res = invoke(toy_plugins, "run", toy_job, "--out", out, "--from", "classify")
     assert res.exit_code == 0, res.output
     assert sorted(p.name for p in (out / "programs").iterdir()) == ["other_R1.txt"]
@@ -244,7 +244,7 @@ def test_a_robot_of_the_sequence_not_in_the_cell_is_refused(toy_plugins, toy_job
 def test_seams_of_another_block_are_refused(toy_plugins, toy_job, out):
     edit(out / "artifacts" / "classify.json", lambda d: d.update(block="FR99"))
     line = rerun_refused(toy_plugins, toy_job, out, "sequence")
-    assert "the seams are of block 'FR99', read.json holds block 'block'" in line and "rerun from classify" in line
+    assert "the seams are of block 'FR99', arrange.json holds block 'block'" in line and "rerun from classify" in line
 
 
 def test_an_artifact_of_another_job_is_refused(toy_plugins, toy_job, out):

@@ -5,8 +5,9 @@ seconds for time. Every model is a pydantic v2 model so a stage's artifact can b
 saved as JSON and loaded back (``olp run --from STAGE``).
 """
 
-from olp_core.domain.block import Block, BlockGeometry, Joint, Mesh, Part, Segment, Weld, WeldingConditions
-from olp_core.domain.cell import Cell, Gantry, Placement, RobotMount, Zone
+from olp_core.domain.block import Block, BlockGeometry, BlockMember, Joint, Mesh, Part, Segment, Weld, WeldingConditions
+from olp_core.domain.cell import Cell, Floor, Gantry, KeepOut, Placement, RobotMount, Vision, Zone
+from olp_core.domain.floor import BlockSet, FloorBlock
 from olp_core.domain.plan import (GantryStation, MotionSettings, Plan, RobotPlan, SeamPlan, SkippedSeam,
                                   StationRule)
 from olp_core.domain.program import NeutralProgram, ProgramPoint, ProgramSet, Step, WrittenProgram
@@ -16,11 +17,16 @@ from olp_core.domain.sequence import RobotSequence, SeamVisit, Sequence
 __all__ = [
     "Block",
     "BlockGeometry",
+    "BlockMember",
+    "BlockSet",
     "Cell",
+    "Floor",
+    "FloorBlock",
     "Gantry",
     "GantryStation",
     "GeometryClass",
     "Joint",
+    "KeepOut",
     "Mesh",
     "MotionSettings",
     "NeutralProgram",
@@ -42,6 +48,7 @@ __all__ = [
     "StationRule",
     "Step",
     "TeachingPoint",
+    "Vision",
     "Weld",
     "WeldingConditions",
     "WrittenProgram",

@@ -7,7 +7,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, computed_field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, computed_field, model_serializer, model_validator
+
+from olp_core.domain.cell import Placement
 
 Vec3 = tuple[float, float, float]
 
@@ -151,11 +153,44 @@ class BlockGeometry(_Model):
         return (tuple(map(float, lo)), tuple(map(float, hi)))  # type: ignore[return-value]
 
 
+class BlockMember(_Model):
+    """One block of a floor (:func:`olp_core.floor.merge.floor_block`): where it lies and
+    what it carries.
+
+    - ``name``: the block's name in the job (its ids are prefixed ``NAME.``);
+    - ``source``: the CAD file it was read from;
+    - ``placement``: the block's own {O} in the floor frame (the merged block's {O}), mm/deg;
+    - ``pose_source``: where that pose came from: ``job`` (the job's ``placement``),
+      ``arranged`` (an arranger chose it), ``markers`` (measured from its markers);
+    - ``footprint_mm``: its footprint, a convex polygon in the floor frame (x, y mm);
+    - ``welds`` / ``weld_length_mm``: how many welds it has and their length;
+    - ``residuals_mm`` / ``calibration_ok``: the marker calibration's residual per marker
+      and whether it passed (``None``: not calibrated);
+    - ``reason``: why the block is left off the floor (empty when it is on it).
+    """
+
+    name: str
+    source: str | None = None
+    placement: Placement
+    pose_source: Literal["job", "arranged", "markers"]
+    footprint_mm: list[tuple[float, float]] = Field(default_factory=list)
+    welds: int = 0
+    weld_length_mm: float = 0.0
+    residuals_mm: list[float] = Field(default_factory=list)
+    calibration_ok: bool | None = None
+    reason: str = ""
+
+
 class Block(_Model):
     """A ship block (or subassembly) with its joints and welds, in {O}, mm.
 
     ``base`` is the base coordinate definition carried by the file (origin of {O}
     in the yard frame, mm, and rotation about Z, degrees) when the file has one.
+
+    A floor of several blocks (the ``arrange`` stage's artifact) lists them in
+    ``members`` (each with its pose in this block's {O}, the floor frame) and the blocks
+    left off the floor in ``left_off`` (each with its ``reason``); a block as read has
+    neither (and its JSON has neither key).
     """
 
     name: str
@@ -167,6 +202,19 @@ class Block(_Model):
         default=None, description="x_mm, y_mm, z_mm, rz_deg of {O} in {W}, when the CAD file gives it"
     )
     info: dict[str, str] = Field(default_factory=dict)
+    members: list[BlockMember] = Field(default_factory=list)
+    left_off: list[BlockMember] = Field(default_factory=list)
+
+    @model_serializer(mode="wrap")
+    def _omit_empty_floor(self, handler):
+        """A block that is no floor is saved without ``members`` and ``left_off``: the JSON
+        of a block as read stays what it was before floors existed."""
+        data = handler(self)
+        if isinstance(data, dict):
+            for key in ("members", "left_off"):
+                if not data.get(key):
+                    data.pop(key, None)
+        return data
 
     def welds(self) -> list[Weld]:
         """All welds in file order."""

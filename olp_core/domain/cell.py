@@ -77,12 +77,66 @@ class RobotMount(_Model):
     home_deg: list[float] | None = None
 
 
+class KeepOut(_Model):
+    """A rectangle of the floor no block may cover (a pillar, a walkway), mm in the floor
+    frame, with a ``label`` the messages name."""
+
+    label: str = Field(min_length=1, max_length=64)
+    x_mm: tuple[float, float]
+    y_mm: tuple[float, float]
+
+    @model_validator(mode="after")
+    def _ordered(self) -> "KeepOut":
+        for name in ("x_mm", "y_mm"):
+            lo, hi = getattr(self, name)
+            if not hi > lo:
+                raise ValueError(f"keep-out {self.label!r} {name} [{lo}, {hi}]: expected [min, max] with max "
+                                 "greater than min")
+        return self
+
+
+class Floor(_Model):
+    """The work floor the blocks of a job lie on: its ``x_mm`` and ``y_mm`` ranges in the
+    floor frame (the frame the job's block placements are given in; ``cell.placement``
+    maps it into {W}) and the ``keep_out`` rectangles, mm."""
+
+    x_mm: tuple[float, float]
+    y_mm: tuple[float, float]
+    keep_out: list[KeepOut] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _ranges(self) -> "Floor":
+        for name in ("x_mm", "y_mm"):
+            lo, hi = getattr(self, name)
+            if not hi > lo:
+                raise ValueError(f"floor {name} [{lo}, {hi}]: expected [min, max] with max greater than min")
+        labels = [k.label for k in self.keep_out]
+        dup = sorted({n for n in labels if labels.count(n) > 1})
+        if dup:
+            raise ValueError(f"keep-out labels must be unique, repeated: {', '.join(dup)}")
+        return self
+
+
+class Vision(_Model):
+    """The gantry's vision sensor that finds each block's markers (seed 1 §5.1):
+    ``offset_mm`` its offset from the robot base along x (eq. 11: 300 mm) and
+    ``tolerance_mm`` the largest residual a marker may have after the rigid fit before its
+    block is left off the floor."""
+
+    offset_mm: float = 300.0
+    tolerance_mm: float = Field(default=1.0, gt=0)
+
+
 class Cell(_Model):
-    """The cell: a gantry (optional), one or more robots, and the block placement."""
+    """The cell: a gantry (optional), one or more robots, the block placement, and for jobs
+    of several blocks the ``floor`` they lie on and the ``vision`` sensor that measures
+    them."""
 
     gantry: Gantry | None = None
     robots: list[RobotMount] = Field(min_length=1)
     placement: Placement = Field(default_factory=Placement)
+    floor: Floor | None = None
+    vision: Vision = Field(default_factory=Vision)
 
     @model_validator(mode="after")
     def _check(self) -> "Cell":
