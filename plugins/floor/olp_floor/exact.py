@@ -3,13 +3,13 @@
 :func:`pack_floor_exact` models the same problem as :func:`olp_floor.packing.pack_floor`, on
 the same grid (:class:`~olp_floor.grid.Grid`): per block and candidate rotation an optional
 box (``NewOptionalFixedSizeIntervalVar`` in X and Y; ``AddNoOverlap2D`` with the keep-outs and
-fixed blocks as fixed boxes), per weld piece a literal for the zone that holds its world X
-(half-open [x_min, x_max) in integer mm, as :meth:`Grid.zone_work`), the cycle as the maximum
-of the zones' work, and the objective of :func:`~olp_floor.problem.score_tuple` as one weighted
-sum whose weights keep its order strict (blocks placed ≫ weld reached ≫ cycle ≫ compactness).
-The solution is scored again with the true weld pieces, so the two packers are compared on one
-scale. Weld pieces are rounded to whole mm; a block with more than ``max_pieces`` is reduced
-to length-weighted cell centroids first (said in the status).
+fixed blocks as fixed boxes); per block, rotation and zone the zone's weld as an
+``AddElement`` of the box's X into the table of that work over every X
+(:meth:`Grid.work_table`: the true weld pieces, whole mm), counted when that rotation is the
+one chosen; the cycle as the maximum of the zones' work; and the objective of
+:func:`~olp_floor.problem.score_tuple` as one weighted sum whose weights keep its order
+strict (blocks placed ≫ weld reached ≫ cycle ≫ compactness). The solution is scored again
+like the heuristic's, so the two are compared on one scale.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from olp_floor.packing import unfit_reasons
 from olp_floor.problem import FloorProblem, Layout
 
 
-def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: int = 0, max_pieces: int = 40,
+def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: int = 0,
                      hint: Layout | None = None) -> Layout:
     """The CP-SAT optimum (or the best found in ``time_limit_s`` of CP-SAT's deterministic
     time; ``status`` says which) of the
@@ -35,7 +35,7 @@ def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: in
     names = [b.name for b in grid.movable if b.name not in not_fit]
     g, m = grid.g, grid.m
     model = cp_model.CpModel()
-    total = int(sum(round(w.length_mm) for b in grid.movable for w in b.welds)) + 1
+    total = int(sum(round(w.length_mm) for b in grid.movable for w in b.welds)) + len(grid.movable) + 1
     wt = int((grid.W + grid.H) * g) + 1
     wr = wt * (total + int(grid.fixed_work.sum()) + 1)
     wnf = wr * (total + 1)
@@ -50,10 +50,7 @@ def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: in
     model.Add(ex >= math.ceil(grid.fixed_extent[0]))
     model.Add(ey >= math.ceil(grid.fixed_extent[1]))
     present, choice = {}, {}
-    merged_any = False
     for n in names:
-        pieces, merged = _pieces(grid.blocks[n], max_pieces)
-        merged_any |= merged
         lits = []
         for k, gs in enumerate(grid.shapes[n]):
             if gs.w > grid.W or gs.h > grid.H:
@@ -65,19 +62,18 @@ def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: in
             ys_iv.append(model.NewOptionalFixedSizeIntervalVar(y, gs.h, r, f"iy_{n}_{k}"))
             model.Add(ex >= (x + gs.w - m) * int(g)).OnlyEnforceIf(r)
             model.Add(ey >= (y + gs.h - m) * int(g)).OnlyEnforceIf(r)
-            for p, (px, py, length) in enumerate(pieces):
-                c, s = math.cos(math.radians(gs.shape.rz_deg)), math.sin(math.radians(gs.shape.rz_deg))
-                dx = round(grid.x0_mm + c * px - s * py + gs.shape.origin_dx_mm)
-                held = []
-                for z, zone in enumerate(grid.zones):
-                    a = model.NewBoolVar(f"a_{n}_{k}_{p}_{z}")
-                    last = z == len(grid.zones) - 1
-                    model.Add(x * int(g) + dx >= math.ceil(zone.x_min_mm)).OnlyEnforceIf(a)
-                    model.Add(x * int(g) + dx <= math.ceil(zone.x_max_mm) - (0 if last else 1)).OnlyEnforceIf(a)
-                    zone_terms[z].append(length * a)
-                    reached_terms.append(length * a)
-                    held.append(a)
-                model.Add(sum(held) <= r)
+            table = grid.work_table(n, gs)
+            for z in range(len(grid.zones)):
+                column = [int(round(v)) for v in table[: grid.W - gs.w + 1, z]]
+                if not any(column):
+                    continue
+                raw = model.NewIntVar(0, max(column), f"t_{n}_{k}_{z}")
+                model.AddElement(x, column, raw)
+                on = model.NewIntVar(0, max(column), f"w_{n}_{k}_{z}")
+                model.Add(on == raw).OnlyEnforceIf(r)
+                model.Add(on == 0).OnlyEnforceIf(r.Not())
+                zone_terms[z].append(on)
+                reached_terms.append(on)
             lits.append(r)
             choice[(n, k)] = (r, x, y)
         pres = model.NewBoolVar(f"p_{n}")
@@ -109,27 +105,8 @@ def pack_floor_exact(problem: FloorProblem, time_limit_s: float = 20.0, seed: in
     layout.solve_s = round(time.perf_counter() - t0, 4)
     words = {cp_model.OPTIMAL: "optimal", cp_model.FEASIBLE: "feasible (time limit)"}
     word = words.get(status, solver.StatusName(status))
-    layout.status = word + (" on merged weld pieces" if merged_any else "")
+    layout.status = word
     return layout
-
-
-def _pieces(block, max_pieces: int) -> tuple[list[tuple[float, float, int]], bool]:
-    """The block's weld pieces as (x_mm, y_mm, whole mm) in {O}; more than ``max_pieces`` are
-    merged into length-weighted centroids of square cells, the cell doubled until few enough."""
-    raw = [(w.x_mm, w.y_mm, w.length_mm) for w in block.welds if w.length_mm > 0]
-    if len(raw) <= max_pieces:
-        return [(x, y, int(round(v))) for x, y, v in raw], False
-    cell = 250.0
-    while True:
-        cells: dict[tuple[int, int], list[float]] = {}
-        for x, y, v in raw:
-            acc = cells.setdefault((math.floor(x / cell), math.floor(y / cell)), [0.0, 0.0, 0.0])
-            acc[0] += x * v
-            acc[1] += y * v
-            acc[2] += v
-        if len(cells) <= max_pieces:
-            return [(a / v, b / v, int(round(v))) for (a, b, v) in (cells[k] for k in sorted(cells))], True
-        cell *= 2.0
 
 
 def _add_hint(model, grid: Grid, choice: dict, hint: Layout) -> None:
