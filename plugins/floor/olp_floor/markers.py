@@ -1,11 +1,13 @@
 """The nominal marker positions of a block, in one place.
 
-The core's rule (``olp_core.floor.markers.design_markers_mm``, when the installed core has it)
-is used whenever the arranger has the block itself; :func:`hull_markers_mm` is the same rule
-on a footprint polygon, for the plain-typed work order and for a core without it: the convex
-hull of the outline, counter-clockwise from its vertex of smallest (x, y); of its vertices
-the three spanning the largest triangle (ties: the first in hull order); each moved
-``inset_mm`` toward the hull's area centroid. Labels M1, M2, M3 follow the hull order.
+The rule is the core's (``design_markers_mm`` of issue 14's marker calibration): the convex
+hull of the block's outline in xy, counter-clockwise from its vertex of smallest (x, y); of
+its vertices the three spanning the largest triangle (ties: the first in hull order); each
+moved ``inset_mm`` toward the hull's area centroid; labels M1, M2, M3 in hull order. The
+outline here is the core's footprint (:func:`olp_core.floor.layout.footprint_mm`, the hull of
+the same plate vertices, or weld points, the core's rule takes), so the markers are the same.
+When ``olp_core.floor.markers`` is public in the core, :func:`block_markers_mm` is the one
+place that calls it instead.
 """
 
 from __future__ import annotations
@@ -51,10 +53,6 @@ def hull_markers_mm(points, inset_mm: float = MARKER_INSET_MM) -> list[tuple[flo
 
 
 def block_markers_mm(block, footprint_mm) -> list[tuple[float, float]]:
-    """The nominal markers of an olp ``Block`` in {O}, mm: the core's ``design_markers_mm``
-    when the installed core has it, else :func:`hull_markers_mm` of ``footprint_mm``."""
-    try:
-        from olp_core.floor.markers import design_markers_mm  # type: ignore[import-not-found]
-    except ImportError:
-        return hull_markers_mm(footprint_mm)
-    return [(float(x), float(y)) for x, y in design_markers_mm(block)]
+    """The nominal markers of an olp ``Block`` in {O}, mm, from its footprint (the hull of
+    its plates' vertices, or of its weld points), by the rule above."""
+    return hull_markers_mm(footprint_mm)
