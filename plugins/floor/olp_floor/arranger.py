@@ -185,28 +185,27 @@ def packer_figures(arr, speed_mm_s: float, files: list[str]) -> dict:
 
 def packer_sections(floor: "Block") -> list["ReportSection"]:
     """The report's ``packer`` section from the floor's ``info`` (none when the packer did
-    not arrange it): per robot its weld and weld time; utilisation, cycle, gap, not fit."""
-    from olp_core.sections import ReportSection, ReportTable, fmt
+    not arrange it): utilisation, the cycle and each robot's weld and weld time, the gap to
+    the exact optimum, the blocks that do not fit and why. Its data: the figures as saved."""
+    from olp_core.sections import ReportSection
 
     raw = floor.info.get(INFO_KEY)
     if not raw:
         return []
     d = json.loads(raw)
     speed = d["speed_mm_s"]
-    rows = [[r, fmt(mm / 1000.0, 2), fmt(mm / speed, 1)] for r, mm in d["weld_mm_by_robot"].items()]
-    lines = [f"floor utilisation {d['utilisation_pct']:.1f} %, cycle {d['cycle_s']:,.1f} s (the most loaded robot's "
-             f"weld time), layout from the {d['method']} packer"]
+    robots = ", ".join(f"{r} {mm / 1000.0:,.2f} m / {mm / speed:,.1f} s" for r, mm in d["weld_mm_by_robot"].items())
+    lines = [f"floor utilisation {d['utilisation_pct']:.1f} % of the usable floor; layout from the {d['method']} "
+             "packer",
+             f"cycle {d['cycle_s']:,.1f} s, the most loaded robot's weld time at {speed:g} mm/s: {robots}"]
     if d["gap"] is not None:
         g = d["gap"]
-        lines.append(f"heuristic's gap to the exact optimum ({d['exact']['status']}): cycle {g['cycle_pct']:.2f} %, "
-                     f"utilisation {g['utilisation_pts']:.2f} points, {g['more_blocks']} block(s)")
+        lines.append(f"heuristic's gap to the exact optimum ({d['exact']['status']}): cycle {g['cycle_pct']:+.2f} %, "
+                     f"utilisation {g['utilisation_pts']:+.2f} points, {g['more_blocks']} more block(s)")
     else:
         lines.append("exact optimum not run (more than 5 blocks to place, or exact: off)")
     if d["unreached_mm"]:
         lines.append(f"{d['unreached_mm'] / 1000.0:,.2f} m of weld lies outside every robot's zone")
-    for n, why in d["not_fit"].items():
-        lines.append(f"{n} does not fit: {why}")
-    caption = "; ".join(lines)
-    table = ReportTable(columns=["robot", "weld m", "weld s"], rows=rows, caption=caption)
-    return [ReportSection(key="packer", title="Arrangement (packer)", table=table, data=d,
+    lines += [f"{n} does not fit: {why}" for n, why in d["not_fit"].items()]
+    return [ReportSection(key="packer", title="Arrangement (packer)", lines=lines, data=d,
                           style="warning" if d["not_fit"] else "normal")]
