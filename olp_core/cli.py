@@ -26,8 +26,11 @@ HELP = "Off-line programming for shipyard welding robots: CAD weld data → veri
 class Session:
     """What the commands share: the plugins (loaded once, on first need) and --debug."""
 
-    def __init__(self, load: Callable[[], object]) -> None:
+    def __init__(self, load: Callable[[], object], worker_load: Callable[[], object] | None = None) -> None:
         self._load = load
+        self.worker_load = worker_load
+        """What ``olp batch``'s worker processes load the plugins with (a module-level function:
+        they import it by name); ``None``: the installed plugins."""
         self._plugins = None
         self.debug = False
 
@@ -94,6 +97,7 @@ def user_errors(session: Session) -> Iterator[None]:
 def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
     """The ``olp`` app. ``load_plugins`` returns an :class:`olp_core.plugins.Plugins`
     (tests pass one with throwaway plugins); default: the installed plugins."""
+    worker_load = load_plugins
     if load_plugins is None:
         def load_plugins():
             from olp_core.plugins import load_plugins as _load
@@ -103,7 +107,7 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
                 _stderr(f"warning: plugin {info.name!r} failed to load: {info.error}")
             return plugins
 
-    session = Session(load_plugins)
+    session = Session(load_plugins, worker_load)
     app = typer.Typer(name="olp", help=HELP, no_args_is_help=True, add_completion=False,
                       pretty_exceptions_show_locals=False, rich_markup_mode=None)
 
@@ -156,6 +160,50 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
                 render_run_report(result, console)
         if result.exit_code:
             raise typer.Exit(result.exit_code)
+
+    @app.command()
+    def batch(
+        jobs: list[Path] = typer.Argument(..., help="Job files (YAML) or folders (every *.yaml in one, sorted)."),
+        out: Optional[Path] = typer.Option(None, "--out",
+                                           help="Each job writes DIR/<job name> (default: each job's own folder)."),
+        workers: Optional[int] = typer.Option(None, "--workers", min=1,
+                                              help="Local worker processes (default: the machine's cores)."),
+        scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                help="A Dask distributed scheduler (tcp://host:8786): run the jobs "
+                                                     "there instead (needs olp-core[batch])."),
+        as_json: bool = typer.Option(False, "--json", help="Print the jobs' outcomes as JSON instead of the table."),
+    ) -> None:
+        """Run many jobs, each in its own worker process and output folder, and show a summary.
+
+        A job that fails (bad input, a plugin crash, a worker process killed) is listed with its
+        reason; the others go on. Exits 0 every job ok, 1 a job failed internally, else 2 a job
+        failed on bad input, else 3 a job's programs were not verified; 130 interrupted."""
+        with user_errors(session):
+            import time
+
+            from rich.console import Console
+
+            from olp_core.batch import EXIT_INTERRUPTED, batch_exit_code, installed_plugins, plan_batch, run_batch
+            from olp_core.batch_report import batch_progress, render_batch_summary
+
+            planned = plan_batch(jobs, out)
+            t0 = time.perf_counter()
+            try:
+                with batch_progress(Console(stderr=True), len(planned)) as progress:
+                    outcomes = run_batch(planned, workers=workers, scheduler=scheduler,
+                                         load_plugins=session.worker_load or installed_plugins, progress=progress)
+            except KeyboardInterrupt:
+                _stderr("olp batch: interrupted; the workers were stopped and the unfinished jobs left no output")
+                raise typer.Exit(EXIT_INTERRUPTED) from None
+            wall_s = time.perf_counter() - t0
+            code = batch_exit_code(outcomes)
+            if as_json:
+                print(json.dumps({"exit_code": code, "wall_s": round(wall_s, 3),
+                                  "jobs": [o.to_dict() for o in outcomes]}, indent=2))
+            else:
+                render_batch_summary(outcomes, code, wall_s, Console())
+        if code:
+            raise typer.Exit(code)
 
     @app.command()
     def validate(

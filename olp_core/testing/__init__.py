@@ -16,6 +16,7 @@ into a ``conftest.py``).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 from olp_core import hookimpl
 from olp_core.domain import (Block, GeometryClass, Joint, ProgramSet, Seam, SeamSet, Segment, TeachingPoint, Weld,
@@ -152,6 +153,38 @@ def toy_plugins(*extra: tuple[str, object]) -> Plugins:
     """Plugins with only the core's built-ins, the toy plugin and ``extra`` ``(name, plugin)``
     pairs (no entry points: nothing installed is loaded)."""
     return load_plugins(entry_points=False, extra=[("toy", ToyPlugin()), *extra])
+
+
+class FaultyClassifier(ToyClassifier):
+    """The toy classifier that fails on purpose (option ``fault``): ``raise`` raises a
+    RuntimeError, ``exit`` ends its process at once (``os._exit(13)``, as a crashing native
+    library does), ``none`` classifies as :class:`ToyClassifier`."""
+
+    class Options(Options):
+        fault: Literal["none", "raise", "exit"] = "raise"
+
+    def run(self, inputs, ctx):
+        if self.options.fault == "raise":
+            raise RuntimeError("toy-fault: failing on purpose")
+        if self.options.fault == "exit":
+            import os
+
+            os._exit(13)
+        return super().run(inputs, ctx)
+
+
+class FaultyPlugin:
+    """Registers the classifier ``toy-fault`` (:class:`FaultyClassifier`)."""
+
+    @hookimpl
+    def olp_register_geometry_classifiers(self, register):
+        register("toy-fault", FaultyClassifier)
+
+
+def faulty_toy_plugins() -> Plugins:
+    """:func:`toy_plugins` and the plugin ``toy-fault`` (a module-level function, so worker
+    processes of ``olp batch`` can load the same plugins by name)."""
+    return toy_plugins(("toy-fault", FaultyPlugin()))
 
 
 def write_toy_job(folder: Path, job: str = TOY_JOB, cad: str = TOY_CAD) -> Path:
