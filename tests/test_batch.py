@@ -176,3 +176,107 @@ def test_an_unreachable_scheduler_is_one_line_exit_2(tmp_path, monkeypatch):
                         ["batch", str(toy(tmp_path, "ja")), "--scheduler", "tcp://127.0.0.1:9", "--out",
                          str(tmp_path / "out")])
     assert res.exit_code == 2 and "--scheduler tcp://127.0.0.1:9: cannot connect" in res.stderr
+
+
+CTRL_C_MAIN = """\
+import sys
+from olp_core.cli import build_app
+from olp_core.testing import faulty_toy_plugins
+if __name__ == "__main__":
+    build_app(faulty_toy_plugins)(args=sys.argv[1:], prog_name="olp")
+"""
+
+
+def _children(pid: int) -> set[int]:
+    out: set[int] = set()
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        text = (task / "children").read_text().split()
+        out |= {int(p) for p in text}
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc")
+def test_ctrl_c_stops_the_workers_and_leaves_no_output(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    jobs = [toy(tmp_path / "a", "ja", fault="sleep"), toy(tmp_path / "b", "jb", fault="sleep"),
+            toy(tmp_path / "c", "jc")]
+    main = tmp_path / "olp_main.py"
+    main.write_text(CTRL_C_MAIN)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, str(main), "batch", *map(str, jobs), "--out", str(out),
+                             "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len([p for p in (out.iterdir() if out.exists() else [])
+                                                if p.name.startswith((".ja.tmp", ".jb.tmp"))]) < 2:
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()
+    workers = _children(proc.pid)
+    assert len(workers) >= 2
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "olp batch: interrupted" in stderr and "Traceback" not in stderr
+    assert list(out.iterdir()) == []  # no job finished, no unfinished folder left
+    def alive(pid: int) -> str | None:
+        try:
+            return Path(f"/proc/{pid}/cmdline").read_text().replace("\0", " ")
+        except OSError:
+            return None
+
+    # every child is gone (multiprocessing's resource tracker ends once its pipe closes)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(alive(p) for p in workers):
+        time.sleep(0.1)
+    assert {p: alive(p) for p in workers if alive(p)} == {}
+
+
+PANEL_JOB = """\
+name: {name}
+seed: 7
+cell:
+  placement: {{x_mm: 500.0, y_mm: -600.0, z_mm: 0.0, rz_deg: 0.0}}
+  gantry: {{span_x_mm: [0.0, 3500.0], span_y_mm: [-2500.0, 2500.0], span_z_mm: [1500.0, 3500.0],
+           rotation_deg: [-180.0, 180.0]}}
+  robots:
+    - {{name: R1, model: dsme_gantry_robot, gantry: true}}
+stages:
+  - {{stage: read, use: tribon, input: {name}.wld, options: {{geometry: {name}.wrl, strict_lengths: true}}}}
+  - {{stage: classify, use: simple-geometry}}
+  - {{stage: sequence, use: ga}}
+  - {{stage: plan, use: standard, options: {{clearance_mm: 450.0, touch_inset_mm: 20.0, verify: {verify}}}}}
+  - {{stage: check, use: kinematic}}
+  - {{stage: write, use: dsme}}
+"""
+
+
+@pytest.mark.slow
+def test_generated_panels_through_batch_and_run_write_the_same_programs(tmp_path):
+    """Two small generated panels (installed plugins: tribon, GA, DSME), one planned with
+    verify on (check-clean), one without (the check finds the collisions the plan left)."""
+    from olp_tribon.synth import PanelSpec, write_panel
+
+    jobs = []
+    for name, length, verify in (("SPA", 2000.0, "true"), ("SPB", 2200.0, "false")):
+        write_panel(PanelSpec(name=name, length_mm=length, width_mm=1200.0, longitudinals=1, webs=1), tmp_path)
+        jobs.append(tmp_path / f"{name}.yaml")
+        jobs[-1].write_text(PANEL_JOB.format(name=name, verify=verify))
+    res, data = batch(*map(str, jobs), "--out", str(tmp_path / "b"), "--workers", "2", plugins=None)
+    out = by_name(data)
+    assert out["SPA"]["status"] == OK and (out["SPA"]["seams_achieved"], out["SPA"]["seams_total"]) == (12, 12)
+    assert out["SPA"]["robot_welded_pct"] == 100.0
+    assert out["SPB"]["status"] == ISSUES and out["SPB"]["exit_code"] == 3
+    assert out["SPB"]["reason"].startswith("check (kinematic): ") and "collision(s)" in out["SPB"]["reason"]
+    assert res.exit_code == 3
+    app = build_app()
+    for job in jobs:
+        name = job.stem
+        run = runner.invoke(app, ["run", str(job), "--out", str(tmp_path / "r" / name)])
+        assert run.exit_code == out[name]["exit_code"], run.output
+        listed = json.loads((tmp_path / "r" / name / "summary.json").read_text())["programs"]
+        assert len(listed) == 4  # the DSME writer's .pgm, .rpy, .rule, .job of R1
+        for rel in listed:
+            assert (tmp_path / "r" / name / rel).read_bytes() == (tmp_path / "b" / name / rel).read_bytes(), rel

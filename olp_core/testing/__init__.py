@@ -158,10 +158,11 @@ def toy_plugins(*extra: tuple[str, object]) -> Plugins:
 class FaultyClassifier(ToyClassifier):
     """The toy classifier that fails on purpose (option ``fault``): ``raise`` raises a
     RuntimeError, ``exit`` ends its process at once (``os._exit(13)``, as a crashing native
-    library does), ``none`` classifies as :class:`ToyClassifier`."""
+    library does), ``sleep`` sleeps 10 minutes (a job to interrupt), ``none`` classifies as
+    :class:`ToyClassifier`."""
 
     class Options(Options):
-        fault: Literal["none", "raise", "exit"] = "raise"
+        fault: Literal["none", "raise", "exit", "sleep"] = "raise"
 
     def run(self, inputs, ctx):
         if self.options.fault == "raise":
@@ -170,6 +171,10 @@ class FaultyClassifier(ToyClassifier):
             import os
 
             os._exit(13)
+        if self.options.fault == "sleep":
+            import time
+
+            time.sleep(600)
         return super().run(inputs, ctx)
 
 
