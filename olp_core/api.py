@@ -58,6 +58,8 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.motion.profiles",
     "olp_core.motion.trajectory",
     "olp_core.simulate",
+    # the work floor
+    "olp_core.floor.markers",  # design markers, marker observation files, calibration (eqs. 11–13)
     # sequencing helpers
     "olp_core.sequencing.costs",
     "olp_core.sequencing.zones",

@@ -1,0 +1,1 @@
+"""The work floor: many blocks, their arrangement and their calibration from markers."""
