@@ -201,7 +201,8 @@ def test_offsets_of_several_mm_and_2_degrees_recovered_with_noise():
         assert cal.ok, cal.reason
         worst_mm = max(worst_mm, math.hypot(cal.placement.x_mm - true.x_mm, cal.placement.y_mm - true.y_mm))
         worst_deg = max(worst_deg, _angle_error(cal.placement.rz_deg, true.rz_deg))
-    # measured: worst 0.22 mm and 0.0035° over these 50 trials
+    # measured: worst 0.29 mm and 0.0030° over these 50 trials (the origin lies 3.9 m from the
+    # markers' centroid: 0.003° there is 0.2 mm)
     assert worst_mm < 0.5 and worst_deg < 0.05
     assert worst_mm > 0.01  # the noise is really there
 

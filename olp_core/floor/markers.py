@@ -119,6 +119,15 @@ def largest_triangle(hull: np.ndarray) -> tuple[int, int, int]:
     return best_ijk
 
 
+def outline_centroid_mm(block: "Block") -> np.ndarray:
+    """The area centroid of the block's outline (the convex hull of :func:`design_markers_mm`)
+    in {O}, shape (2,), mm."""
+    hull = convex_hull_xy(_outline_points(block))
+    if len(hull) < 3:
+        raise UserInputError(f"block {block.name}: its outline in xy is a line or a point (or empty)")
+    return _polygon_centroid(hull)
+
+
 def design_markers_mm(block: "Block", *, inset_mm: float = MARKER_INSET_MM) -> np.ndarray:
     """The block's three nominal marker positions in {O}, mm, labelled M1, M2, M3 in order.
 
@@ -300,4 +309,4 @@ def odd_marker(design, measured, tolerance_mm: float) -> int | None:
 __all__ = ["MARKER_COLUMNS", "MARKER_INSET_MM", "MARKER_LABELS", "MAX_MARKER_FILE_BYTES", "VISION_OFFSET_MM",
            "MarkerCalibration", "MarkerFileError", "MarkerReading", "base_frame_matrix", "calibrate_block",
            "convex_hull_xy", "design_markers_mm", "largest_triangle", "marker_file_text", "marker_in_world",
-           "odd_marker", "parse_marker_text", "read_marker_file"]
+           "odd_marker", "outline_centroid_mm", "parse_marker_text", "read_marker_file"]

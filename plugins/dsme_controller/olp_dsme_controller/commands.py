@@ -1,4 +1,4 @@
-"""CLI commands: ``olp controller serve dsme`` and ``olp controller send dsme``.
+"""CLI commands: ``olp controller serve dsme``, ``olp controller send dsme``, ``olp dsme vision``.
 
 Both live under a shared ``controller`` group with ``serve`` and ``send`` sub-groups, so
 another plugin can add ``olp controller send fanuc`` next to them: :func:`add_commands`
@@ -27,6 +27,37 @@ def add_commands(app: typer.Typer) -> None:
     send = command_group(controller, "send", "Send written programs to a controller, run them, print the result.")
     serve.command("dsme")(serve_dsme)
     send.command("dsme")(send_dsme)
+    dsme = command_group(app, "dsme", "The DSME gantry cell's emulated devices: the vision sensor.")
+    dsme.command("vision")(vision_dsme)
+
+
+def vision_dsme(
+    source: Path = typer.Argument(..., help="a job file (its block at cell.placement) or a run's output folder"),
+    out: Path = typer.Option(..., "-o", "--out", help="the marker observation file to write (CSV)"),
+    block: Optional[str] = typer.Option(None, help="the block's name (checked against the job's block)"),
+    offset: str = typer.Option("0,0,0", help="the real block off the work order: 'DX_MM,DY_MM,DRZ_DEG' "
+                                             "(turned about the block's centre, then shifted)"),
+    noise_mm: float = typer.Option(0.0, min=0.0, max=100.0, help="sensor noise, one sigma per axis, mm"),
+    seed: int = typer.Option(0, min=0, help="seed of the noise"),
+    gantry_rz: float = typer.Option(0.0, min=-180.0, max=180.0, help="gantry rotation while reading, degrees"),
+    field_mm: float = typer.Option(150.0, min=1.0, max=10000.0, help="half-width of the sensor's square field, mm"),
+    offset_mm: float = typer.Option(300.0, min=0.0, max=10000.0, help="sensor ahead of the base frame {B}, mm"),
+) -> None:
+    """Emulate the gantry's vision sensor: write the marker file it reports for a block lying
+    OFFSET off its nominal placement (seed 1 §5.1; read back by olp_core.floor.markers)."""
+    from olp_core.errors import OlpError
+
+    try:
+        from olp_dsme_controller.vision_file import emulate_marker_file, parse_offset
+
+        result = emulate_marker_file(source, out, block_name=block, offset=parse_offset(offset), noise_mm=noise_mm,
+                                     seed=seed, gantry_rz_deg=gantry_rz, field_mm=field_mm, offset_mm=offset_mm)
+    except OlpError as exc:
+        exit_with_error(exc)
+        return
+    t = result["true"]
+    print(f"{result['file']}: markers of block {result['block']} as the sensor sees them "
+          f"(true placement x {t['x_mm']:.3f} mm, y {t['y_mm']:.3f} mm, rz {t['rz_deg']:.4f} deg)")
 
 
 def serve_dsme(
