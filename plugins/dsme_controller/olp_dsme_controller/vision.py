@@ -31,6 +31,20 @@ class MarkerNotInViewError(UserInputError):
     """A true marker lies outside the sensor's field seen from over its nominal position."""
 
 
+class MarkerOutOfReachError(UserInputError):
+    """The gantry cannot bring the sensor over a marker's nominal position."""
+
+
+def gantry_reach_problem(gantry, x_mm: float, y_mm: float, rz_deg: float) -> str | None:
+    """Why the gantry (:class:`olp_core.domain.cell.Gantry`) cannot stand at ``(x_mm, y_mm)``
+    turned ``rz_deg``, or ``None``."""
+    for what, v, (lo, hi), unit in (("x", x_mm, gantry.span_x_mm, "mm"), ("y", y_mm, gantry.span_y_mm, "mm"),
+                                    ("rotation", rz_deg, gantry.rotation_deg, "deg")):
+        if not lo <= v <= hi:
+            return f"its {what} would be {v:.1f} {unit}, outside the gantry's range [{lo:g}, {hi:g}] {unit}"
+    return None
+
+
 @dataclass(frozen=True)
 class VisionSensor:
     """The sensor: ``offset_mm`` ahead of {B} along its x, a ``±field_mm`` square field,
@@ -75,7 +89,8 @@ def offset_placement(nominal: Placement, centre_o_mm, dx_mm: float, dy_mm: float
 
 def sense_markers(design_o_mm, nominal: Placement, true: Placement, *, sensor: VisionSensor | None = None,
                   rng: np.random.Generator | None = None, gantry_rz_deg=0.0,
-                  labels: tuple[str, ...] = MARKER_LABELS, block: str = "block") -> list[MarkerReading]:
+                  labels: tuple[str, ...] = MARKER_LABELS, block: str = "block",
+                  gantry=None) -> list[MarkerReading]:
     """The readings the sensor reports for each marker of a block.
 
     Parameters
@@ -90,11 +105,15 @@ def sense_markers(design_o_mm, nominal: Placement, true: Placement, *, sensor: V
         Draws the noise, two numbers per marker in label order; needed when ``sigma_mm > 0``.
     gantry_rz_deg : float or sequence of float
         The gantry's rotation when it reads each marker, degrees (one for all, or one each).
+    gantry : olp_core.domain.cell.Gantry, optional
+        The cell's gantry: each pose must lie within its x and y spans and rotation range.
 
     Raises
     ------
     MarkerNotInViewError
         A true marker outside the field, naming the marker, where it is and the field.
+    MarkerOutOfReachError
+        The gantry cannot stand where the sensor would be over a marker.
     """
     sensor = sensor or VisionSensor()
     design = np.asarray(design_o_mm, dtype=float).reshape(-1, 2)
@@ -109,7 +128,11 @@ def sense_markers(design_o_mm, nominal: Placement, true: Placement, *, sensor: V
     out = []
     for label, m_nom, m_true, rz in zip(labels, nominal_w, true_w, rzs):
         R = _rot(rz)
-        gantry = m_nom - R @ [sensor.offset_mm, 0.0]       # the sensor right over the nominal marker
+        pose = m_nom - R @ [sensor.offset_mm, 0.0]         # the sensor right over the nominal marker
+        why = gantry_reach_problem(gantry, pose[0], pose[1], rz) if gantry is not None else None
+        if why:
+            raise MarkerOutOfReachError(f"{block}: marker {label} at ({m_nom[0]:.1f}, {m_nom[1]:.1f}) mm: the gantry "
+                                        f"cannot put the sensor over it: {why}")
         seen = R.T @ (m_true - m_nom)                        # the true marker in the sensor's field
         if not (abs(seen[0]) <= sensor.field_mm and abs(seen[1]) <= sensor.field_mm):
             raise MarkerNotInViewError(
@@ -119,6 +142,6 @@ def sense_markers(design_o_mm, nominal: Placement, true: Placement, *, sensor: V
         noise = rng.normal(0.0, sensor.sigma_mm, 2) if sensor.sigma_mm > 0.0 else np.zeros(2)
         v = seen + noise
         out.append(MarkerReading(marker=label, x_vision_mm=float(v[0]) + 0.0, y_vision_mm=float(v[1]) + 0.0,
-                                 gantry_x_mm=float(gantry[0]) + 0.0, gantry_y_mm=float(gantry[1]) + 0.0,
+                                 gantry_x_mm=float(pose[0]) + 0.0, gantry_y_mm=float(pose[1]) + 0.0,
                                  gantry_rz_deg=rz + 0.0))
     return out

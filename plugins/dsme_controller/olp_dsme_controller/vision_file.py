@@ -22,11 +22,13 @@ from olp_core.errors import OptionsError, UserInputError
 
 @dataclass(frozen=True)
 class BlockOnFloor:
-    """A block and where the work order puts it ({O} in {W}, mm and degrees)."""
+    """A block, where the work order puts it ({O} in {W}, mm and degrees) and the cell's
+    gantry (``None`` when unknown)."""
 
     block: Block
     nominal: Placement
     source: str
+    gantry: Any = None
 
 
 def _block_of_job(path: Path) -> BlockOnFloor:
@@ -48,7 +50,7 @@ def _block_of_job(path: Path) -> BlockOnFloor:
     with tempfile.TemporaryDirectory(prefix="olp-vision-") as tmp:
         ctx = StageContext(cell=loaded.job.cell, out_dir=Path(tmp), job_dir=loaded.folder, job_name=loaded.job.name)
         block = entry.impl(options).read(loaded.resolve(spec.input), ctx)
-    return BlockOnFloor(block, loaded.job.cell.placement, str(path))
+    return BlockOnFloor(block, loaded.job.cell.placement, str(path), loaded.job.cell.gantry)
 
 
 def _block_of_run(folder: Path) -> BlockOnFloor:
@@ -66,7 +68,8 @@ def _block_of_run(folder: Path) -> BlockOnFloor:
     except (OSError, ValueError, KeyError, TypeError):
         raise UserInputError("summary.json names no job file (key job_file): the block's placement is unknown",
                              path=summary) from None
-    return BlockOnFloor(block, load_job(Path(job_file)).job.cell.placement, str(artifact))
+    cell = load_job(Path(job_file)).job.cell
+    return BlockOnFloor(block, cell.placement, str(artifact), cell.gantry)
 
 
 def block_on_floor(source: Path, block_name: str | None = None) -> BlockOnFloor:
@@ -132,7 +135,7 @@ def emulate_marker_file(source: Path, out: Path, *, block_name: str | None, offs
                           field_mm=FIELD_HALF_WIDTH_MM if field_mm is None else field_mm, sigma_mm=noise_mm)
     true = offset_placement(found.nominal, outline_centroid_mm(found.block), *offset)
     readings = sense_markers(design, found.nominal, true, sensor=sensor, rng=np.random.default_rng(seed),
-                             gantry_rz_deg=gantry_rz_deg, block=found.block.name)
+                             gantry_rz_deg=gantry_rz_deg, block=found.block.name, gantry=found.gantry)
     n = found.nominal
     comment = (f"olp dsme vision: block {found.block.name}, nominal placement x {n.x_mm:g} mm, y {n.y_mm:g} mm, "
                f"rz {n.rz_deg:g} deg\n"

@@ -106,6 +106,26 @@ def test_marker_out_of_view_is_an_error_naming_it():
         sense_markers(design, nominal, Placement(x_mm=160.0), gantry_rz_deg=90.0)
 
 
+def test_the_gantry_must_reach_over_each_marker():
+    from olp_core.domain import Gantry
+    from olp_dsme_controller.vision import MarkerOutOfReachError
+
+    design = design_markers_mm(deck_block())
+    # block at (0, 0): {B} over M1 at x 92.3 - 300 = -207.7 mm, before the gantry's x span [0, 9500]
+    with pytest.raises(MarkerOutOfReachError, match=r"marker M1 at \(92.3, 38.5\) mm: the gantry cannot put the "
+                                                    r"sensor over it: its x would be -207.7 mm, outside the gantry's "
+                                                    r"range \[0, 9500\] mm"):
+        sense_markers(design, Placement(), Placement(), block="DECK",
+                      gantry=Gantry(span_x_mm=(0.0, 9500.0), span_y_mm=(-2500.0, 2500.0)))
+    # turned 180°, the sensor looks back: {B} at 92.3 + 300 mm, in reach
+    rs = sense_markers(design, Placement(), Placement(), gantry_rz_deg=180.0,
+                       gantry=Gantry(span_x_mm=(0.0, 9500.0), span_y_mm=(-2500.0, 3000.0)))
+    assert round(rs[0].gantry_x_mm, 4) == 392.3077
+    with pytest.raises(MarkerOutOfReachError, match=r"marker M3 .* its y would be 2961.5 mm"):
+        sense_markers(design, Placement(), Placement(), gantry_rz_deg=180.0,
+                      gantry=Gantry(span_x_mm=(0.0, 9500.0), span_y_mm=(-2500.0, 2500.0)))
+
+
 def test_noise_needs_a_generator_and_sensor_values_are_checked():
     with pytest.raises(ValueError, match="seeded numpy Generator"):
         sense_markers([(0, 0)], Placement(), Placement(), sensor=VisionSensor(sigma_mm=0.1), labels=("M1",))
