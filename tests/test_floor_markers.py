@@ -300,6 +300,7 @@ def test_marker_file_round_trip(tmp_path):
     (HEADER + "M1,0,0,0,0,0\nM3,0,0,0,0,0\n", 3, "2 marker(s); expected 3 (M1, M2, M3): M2 missing"),
     (HEADER + "M1,0,0,0,0\n", 2, "5 fields; expected 6"),
     ("# only a comment\n", 1, "empty; expected the header"),
+    (HEADER + "M1,0,0,0,0," + "0" * 5000 + "\n", 2, "line of 5,011 characters; expected at most 4,096"),
 ])
 def test_marker_file_errors_name_file_line_and_what_was_expected(tmp_path, text, line, expected):
     p = tmp_path / "bad.csv"

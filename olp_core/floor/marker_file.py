@@ -74,7 +74,12 @@ def parse_marker_text(text: str, *, source: str = "<markers>",
     header: list[str] | None = None
     seen: dict[str, int] = {}
     header_line = 0
+    from olp_core.limits import MAX_LINE_CHARS
+
     for n, raw in enumerate(text.splitlines(), start=1):
+        if len(raw) > MAX_LINE_CHARS:
+            raise MarkerFileError(f"line of {len(raw):,} characters; expected at most {MAX_LINE_CHARS:,} "
+                                  "(docs/limits.md)", path=source, line=n)
         s = raw.strip()
         if not s or s.startswith("#"):
             continue

@@ -177,7 +177,8 @@ def test_commands_share_the_controller_group_with_other_plugins():
         """Send FANUC programs."""
 
     add_commands(app)
-    assert [g.name for g in app.registered_groups] == ["controller"]
+    # one 'controller' group, shared; 'dsme' is the plugin's own (olp dsme vision)
+    assert [g.name for g in app.registered_groups] == ["controller", "dsme"]
     out = CliRunner().invoke(app, ["controller", "send", "--help"]).output
     assert "fanuc" in out and "dsme" in out
 
