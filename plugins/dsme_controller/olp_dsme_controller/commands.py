@@ -32,16 +32,18 @@ def add_commands(app: typer.Typer) -> None:
 
 
 def vision_dsme(
-    source: Path = typer.Argument(..., help="a job file (its block at cell.placement) or a run's output folder"),
+    source: Path = typer.Argument(..., help="a job file (its block at its placement) or a run's output folder"),
     out: Path = typer.Option(..., "-o", "--out", help="the marker observation file to write (CSV)"),
-    block: Optional[str] = typer.Option(None, help="the block's name (checked against the job's block)"),
+    block: Optional[str] = typer.Option(None, help="the block's name in the job (needed when it has several)"),
     offset: str = typer.Option("0,0,0", help="the real block off the work order: 'DX_MM,DY_MM,DRZ_DEG' "
                                              "(turned about the block's centre, then shifted)"),
     noise_mm: float = typer.Option(0.0, min=0.0, max=100.0, help="sensor noise, one sigma per axis, mm"),
     seed: int = typer.Option(0, min=0, help="seed of the noise"),
     gantry_rz: float = typer.Option(0.0, min=-180.0, max=180.0, help="gantry rotation while reading, degrees"),
     field_mm: float = typer.Option(150.0, min=1.0, max=10000.0, help="half-width of the sensor's square field, mm"),
-    offset_mm: float = typer.Option(300.0, min=0.0, max=10000.0, help="sensor ahead of the base frame {B}, mm"),
+    offset_mm: Optional[float] = typer.Option(None, min=0.0, max=10000.0,
+                                              help="sensor ahead of the base frame {B}, mm (default: the cell's "
+                                                   "vision.offset_mm, 300)"),
 ) -> None:
     """Emulate the gantry's vision sensor: write the marker file it reports for a block lying
     OFFSET off its nominal placement (seed 1 §5.1; read back by olp_core.floor.markers)."""

@@ -226,3 +226,82 @@ def test_command_on_the_fr65_job(tmp_path):
     assert cal.ok and _angle_error(cal.placement.rz_deg, 1.5) < 0.05
     centre = world_xy(cal.placement, [(3600.0, 1500.0)])[0]
     assert math.hypot(centre[0] - (1000.0 + 3600.0 + 5.0), centre[1] - (-1500.0 + 1500.0 - 3.0)) < 0.5
+
+
+# --------------------------------------------------------------------------------------
+# a job of several blocks: emulated markers measure a block's pose in the run
+# --------------------------------------------------------------------------------------
+
+FLOOR_JOB = """\
+name: floor2
+seed: 3
+cell:
+  robots:
+    - {name: R1, model: toy-arm}
+stages:
+  - stage: read
+    use: toy
+    blocks:
+      - {name: A, input: a.toy, placement: {x_mm: 0.0, y_mm: 0.0}}
+      - {name: B, input: b.toy, placement: {x_mm: 3000.0, y_mm: 0.0, z_mm: 20.0, rz_deg: 90.0}MARKERS}
+  - stage: classify
+    use: toy
+  - stage: sequence
+    use: as-read
+  - stage: plan
+    use: standard
+    options: {verify: false}
+  - stage: write
+    use: toy
+"""
+
+
+def _floor_job(folder: Path, markers: str = "") -> Path:
+    from olp_core.testing import TOY_CAD
+
+    for name in ("a.toy", "b.toy"):
+        (folder / name).write_text(TOY_CAD, encoding="utf-8")
+    job = folder / "job.yaml"
+    job.write_text(FLOOR_JOB.replace("MARKERS", markers), encoding="utf-8")
+    return job
+
+
+def test_floor_job_block_measured_from_emulated_markers(tmp_path):
+    """Two toy blocks; B (at (3000, 0) mm, 90°) lies 4 mm, -3 mm, 1.5° off: the emulated sensor's
+    file, named in the job, gives B the pose its markers measure, within 0.5 mm and 0.05°."""
+    import json
+
+    from olp_core.cli import build_app
+    from olp_core.testing import toy_plugins
+    from olp_dsme_controller.vision_file import emulate_marker_file
+
+    plugins = toy_plugins()
+    job = _floor_job(tmp_path)
+    with pytest.raises(Exception, match="holds the blocks A, B; name one"):
+        emulate_marker_file(job, tmp_path / "x.csv", block_name=None, offset=(0, 0, 0), plugins=plugins)
+    f = tmp_path / "b.markers.csv"
+    res = emulate_marker_file(job, f, block_name="B", offset=(4.0, -3.0, 1.5), noise_mm=0.05, seed=9,
+                              plugins=plugins)
+    assert res["nominal"] == {"x_mm": 3000.0, "y_mm": 0.0, "z_mm": 20.0, "rz_deg": 90.0}
+    true = res["true"]
+    # the same file from the output folder of a run of the job (no markers yet)
+    out = tmp_path / "o1"
+    r = CliRunner().invoke(build_app(lambda: plugins), ["run", str(job), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    g = tmp_path / "from_run.csv"
+    emulate_marker_file(out, g, block_name="B", offset=(4.0, -3.0, 1.5), noise_mm=0.05, seed=9)
+    assert g.read_bytes() == f.read_bytes()
+    # the job names B's marker file: the run measures B's pose from it
+    job2 = _floor_job(tmp_path, markers=", markers: b.markers.csv")
+    out2 = tmp_path / "o2"
+    r = CliRunner().invoke(build_app(lambda: plugins), ["run", str(job2), "--out", str(out2)])
+    assert r.exit_code == 0, r.output
+    floor = json.loads((out2 / "artifacts" / "arrange.json").read_text(encoding="utf-8"))
+    members = {m["name"]: m for m in floor["members"]}
+    assert members["A"]["pose_source"] == "job" and members["B"]["pose_source"] == "markers"
+    got = members["B"]["placement"]
+    assert math.hypot(got["x_mm"] - true["x_mm"], got["y_mm"] - true["y_mm"]) < 0.5
+    assert _angle_error(got["rz_deg"], true["rz_deg"]) < 0.05 and got["z_mm"] == 20.0
+    assert members["B"]["calibration_ok"] is True and max(members["B"]["residuals_mm"]) < 0.5
+    # 1.5° off is really measured: B's pose differs from the job's by it
+    assert _angle_error(got["rz_deg"], 90.0) > 1.4
