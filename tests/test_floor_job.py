@@ -5,6 +5,7 @@ stage sees the floor. Toy plugins: milliseconds each."""
 from __future__ import annotations
 
 import json
+import math
 import textwrap
 from pathlib import Path
 
@@ -207,3 +208,104 @@ def test_a_floor_and_its_keep_out_areas_are_checked(toy_plugins, tmp_path):
     assert res.exit_code == 2, res.output
     line = one_error_line(res)
     assert "block 'A' lies on keep-out area 'pillar P3' (by 100.0 mm)" in line and "(and 1 more)" in line
+
+
+# ---------------------------------------------------------------------------------------
+# a block placed by its markers (olp_core.floor.markers, eqs. 11-13)
+# ---------------------------------------------------------------------------------------
+
+TRUE_B = (3003.0, -2.0, 91.5)
+"""Where block B really lies: 3 mm, -2 mm and 1.5° off its job placement (3000, 0, 90°)."""
+
+
+def write_markers(folder: Path, true_pose=TRUE_B, *, offset_mm: float = 300.0, bump_m2_mm: float = 0.0) -> None:
+    """``b.csv``: what the vision sensor reads of block B lying at ``true_pose`` (the sensor
+    parked 5 mm short of each marker and 2 mm beside it, the gantry turned 30°); marker M2
+    read ``bump_m2_mm`` off along the sensor's x."""
+    from olp_core.domain import Block, Joint, Segment, Weld
+    from olp_core.floor.markers import MarkerReading, design_markers_mm, marker_file_text
+
+    welds = []
+    for n, line in enumerate(TOY_CAD.splitlines()[1:], start=1):
+        a, b = (tuple(float(v) for v in p.split(",")) for p in line.split())
+        welds.append(Weld(id=f"W{n}", joint="J1", position="H", torch=(0, 0, -1), segments=[Segment(start=a, end=b)]))
+    design = design_markers_mm(Block(name="b", joints=[Joint(id="J1", part_a="A", part_b="B", thickness_a_mm=12,
+                                                                 thickness_b_mm=10, welds=welds)]))
+    x, y, rz = true_pose
+    c, s = math.cos(math.radians(rz)), math.sin(math.radians(rz))
+    g = math.radians(30.0)
+    readings = []
+    for label, (dx, dy) in zip(("M1", "M2", "M3"), design):
+        mx, my = c * dx - s * dy + x, s * dx + c * dy + y  # the marker in {W}
+        xb, yb = offset_mm + 5.0, 2.0  # where {B} sees it
+        gx = mx - (math.cos(g) * xb - math.sin(g) * yb)  # {B} so that T_wb · (xb, yb) = the marker
+        gy = my - (math.sin(g) * xb + math.cos(g) * yb)
+        bump = bump_m2_mm if label == "M2" else 0.0
+        readings.append(MarkerReading(marker=label, x_vision_mm=xb - offset_mm + bump, y_vision_mm=yb, gantry_x_mm=gx,
+                                      gantry_y_mm=gy, gantry_rz_deg=30.0))
+    (folder / "b.csv").write_text(marker_file_text(readings))
+
+
+def test_a_block_with_markers_lies_where_its_markers_say(toy_plugins, tmp_path):
+    job = write_floor_job(tmp_path, options=", markers: b.csv")
+    write_markers(tmp_path)
+    out = tmp_path / "o"
+    res = invoke(toy_plugins, "run", job, "--out", out)
+    assert res.exit_code == 0, res.output
+    floor = json.loads((out / "artifacts" / "arrange.json").read_text())
+    a, b = floor["members"]
+    assert a["pose_source"] == "job" and a["calibration_ok"] is None
+    assert b["pose_source"] == "markers" and b["calibration_ok"] is True
+    p = b["placement"]
+    # the file holds 4 decimals (0.1 µm), so the pose comes back to within a few 0.1 µm and 1e-5 degrees
+    assert (p["x_mm"], p["y_mm"], p["z_mm"]) == pytest.approx((3003.0, -2.0, 20.0), abs=1e-3)
+    assert p["rz_deg"] == pytest.approx(91.5, abs=1e-4)
+    assert max(b["residuals_mm"]) < 1e-3 and len(b["residuals_mm"]) == 3
+    # B's W1 starts at its {O}'s origin: at the measured pose, (3003, -2, 20)
+    w = floor["joints"][1]["welds"][0]["segments"][0]
+    assert w["start"] == pytest.approx([3003.0, -2.0, 20.0], abs=1e-3)
+    rows = json.loads((out / "summary.json").read_text())["sections"]["floor"]["blocks"]
+    assert rows[1]["pose_source"] == "markers" and rows[1]["max_residual_mm"] < 1e-3
+
+
+def test_the_cell_s_vision_offset_is_the_one_used(toy_plugins, tmp_path):
+    text = TWO_BLOCKS.replace("cell:\n", "cell:\n  vision: {offset_mm: 250.0}\n")
+    job = write_floor_job(tmp_path, options=", markers: b.csv", text=text)
+    write_markers(tmp_path, offset_mm=250.0)
+    res = invoke(toy_plugins, "run", job, "--out", tmp_path / "o")
+    assert res.exit_code == 0, res.output
+    p = json.loads((tmp_path / "o" / "artifacts" / "arrange.json").read_text())["members"][1]["placement"]
+    assert (p["x_mm"], p["y_mm"], p["rz_deg"]) == pytest.approx((3003.0, -2.0, 91.5), abs=1e-3)
+    write_markers(tmp_path, offset_mm=300.0)  # read as if the sensor sat 300 mm ahead: 50 mm off along its x
+    res = invoke(toy_plugins, "run", job, "--out", tmp_path / "o2")
+    assert res.exit_code == 0, res.output
+    p = json.loads((tmp_path / "o2" / "artifacts" / "arrange.json").read_text())["members"][1]["placement"]
+    assert math.hypot(p["x_mm"] - 3003.0, p["y_mm"] + 2.0) == pytest.approx(50.0, abs=1e-3)
+
+
+def test_a_block_whose_markers_disagree_is_left_off_the_floor(toy_plugins, tmp_path):
+    job = write_floor_job(tmp_path, options=", markers: b.csv")
+    write_markers(tmp_path, bump_m2_mm=6.0)
+    out = tmp_path / "o"
+    res = invoke(toy_plugins, "run", job, "--out", out)
+    assert res.exit_code == 0, res.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert [m["name"] for m in summary["floor"]["members"]] == ["A"]
+    (left,) = summary["floor"]["left_off"]
+    assert left["name"] == "B" and left["calibration_ok"] is False and max(left["residuals_mm"]) > 1.0
+    assert left["reason"].startswith("marker calibration failed: marker M2")
+    assert summary["seams"]["count"] == 2  # A's only
+    assert any("block 'B' is left off the floor" in w for w in summary["warnings"])
+    assert "left off" in res.output
+
+
+def test_a_marker_file_missing_a_marker_is_one_line_naming_the_file(toy_plugins, tmp_path):
+    job = write_floor_job(tmp_path, options=", markers: b.csv")
+    write_markers(tmp_path)
+    lines = (tmp_path / "b.csv").read_text().splitlines()
+    (tmp_path / "b.csv").write_text("\n".join(ln for ln in lines if not ln.startswith("M3")) + "\n")
+    res = invoke(toy_plugins, "run", job, "--out", tmp_path / "o")
+    assert res.exit_code == 2, res.output
+    line = one_error_line(res)
+    assert f"{tmp_path / 'b.csv'}:3: 2 marker(s); expected 3 (M1, M2, M3): M3 missing" in line
+    assert not (tmp_path / "o").exists()

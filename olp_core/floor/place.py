@@ -33,12 +33,19 @@ def measured_pose(entry: "FloorBlock", nominal: "Placement", ctx: "StageContext"
     vision sensor's readings (:func:`~olp_core.floor.markers.read_marker_file`) and the rigid
     fit of eqs. 11–13 (:func:`~olp_core.floor.markers.calibrate_block`) with the cell's
     ``vision`` offset and tolerance and the operator's height ``nominal.z_mm``."""
+    from olp_core.errors import UserInputError
     from olp_core.floor import markers  # the calibration of eqs. 11-13
 
-    readings = markers.read_marker_file(ctx.resolve(entry.markers))
-    cal = markers.calibrate_block(markers.design_markers_mm(entry.block), readings,
-                                  offset_mm=ctx.cell.vision.offset_mm, tolerance_mm=ctx.cell.vision.tolerance_mm,
-                                  z_mm=nominal.z_mm)
+    path = ctx.resolve(entry.markers)
+    readings = markers.read_marker_file(path)  # its errors name the file and line
+    try:
+        cal = markers.calibrate_block(markers.design_markers_mm(entry.block), readings,
+                                      offset_mm=ctx.cell.vision.offset_mm, tolerance_mm=ctx.cell.vision.tolerance_mm,
+                                      z_mm=nominal.z_mm)
+    except UserInputError as exc:
+        if exc.path:
+            raise
+        raise UserInputError(f"block {entry.name!r}: {exc.message}", path=path) from None
     return MeasuredPose(placement=cal.placement, residuals_mm=[float(r) for r in cal.residuals_mm], ok=bool(cal.ok),
                         reason=str(cal.reason))
 
