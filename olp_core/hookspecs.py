@@ -73,7 +73,9 @@ def olp_register_cad_readers(register: Register) -> None:
     :param register: call ``register(name, cls)`` with ``cls`` a subclass of
         :class:`olp_core.stages.CadReader`. ``cls(options).run(inputs, ctx)`` receives
         :class:`~olp_core.stages.ReadInputs` (``path``: the CAD file) and returns an
-        :class:`olp_core.domain.Block` in the object frame {O}, mm. ``cls.sniff(head)``
+        :class:`olp_core.domain.Block` in the object frame {O}, mm. The stage runs it once
+        per block of the job (``blocks:``, each with its own options) and delivers the
+        :class:`~olp_core.domain.BlockSet` (the stage's artifact ``cad``). ``cls.sniff(head)``
         receives the file's first 4 KiB as bytes and returns True when it recognises
         the format (used by ``olp inspect`` without ``--reader``). Bad input raises
         :class:`olp_core.errors.CadFileError` with file, line and column.
