@@ -78,6 +78,29 @@ def test_design_markers_pick_the_largest_triangle_and_ignore_inner_points():
         assert math.isclose(np.hypot(*(got - corner)), 100.0, abs_tol=1e-9)
 
 
+def test_largest_triangle_is_the_first_of_the_largest_of_all_triples():
+    from olp_core.floor.markers import largest_triangle
+
+    def every_triple(hull):
+        best, first = -1.0, None
+        for i, j, k in itertools.combinations(range(len(hull)), 3):
+            a, b, c = hull[i], hull[j], hull[k]
+            area = abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) / 2
+            if area > best * (1 + 1e-9):
+                best, first = area, (i, j, k)
+        return first
+
+    rng = np.random.default_rng(3)
+    for n in (3, 4, 5, 8, 13, 30):
+        for _ in range(4):
+            t = np.sort(rng.uniform(0.0, 2 * np.pi, n))
+            hull = np.c_[3000 * np.cos(t), 1000 * np.sin(t)]
+            assert largest_triangle(hull) == every_triple(hull)
+    # a regular hexagon: two equal largest triangles (0, 2, 4) and (1, 3, 5): the first
+    t = np.arange(6) * np.pi / 3
+    assert largest_triangle(np.c_[np.cos(t), np.sin(t)] * 1000) == (0, 2, 4)
+
+
 def test_design_markers_from_weld_points_without_geometry():
     welds = [Weld(id="W1", joint="J-1", position="H", torch=(0, 0, -1),
                   segments=[Segment(start=(0, 0, 10), end=(2000, 0, 10))]),

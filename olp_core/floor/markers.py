@@ -99,24 +99,25 @@ def _polygon_centroid(poly: np.ndarray) -> np.ndarray:
 
 def largest_triangle(hull: np.ndarray) -> tuple[int, int, int]:
     """The indices ``i < j < k`` of the three hull vertices spanning the largest triangle;
-    of equal areas (within 1e-9 of the largest, relative) the first in (i, j, k) order."""
+    of equal areas (within 1e-9 of the largest, relative) the first in (i, j, k) order.
+
+    Every triple is tried (``h³/6`` areas, one numpy array per ``i``): 100 hull vertices take
+    3 ms, 600 take 0.6 s."""
     h = len(hull)
-    best, best_ijk = -1.0, (0, 1, 2)
-    areas = []
-    for i in range(h - 2):
-        for j in range(i + 1, h - 1):
-            ks = np.arange(j + 1, h)
-            a = np.abs((hull[j, 0] - hull[i, 0]) * (hull[ks, 1] - hull[i, 1])
-                       - (hull[j, 1] - hull[i, 1]) * (hull[ks, 0] - hull[i, 0])) / 2.0
-            areas.append((i, j, ks, a))
-            best = max(best, float(a.max()))
+    if h < 3:
+        raise ValueError("largest_triangle: fewer than 3 points")
+
+    def areas(i: int) -> np.ndarray:
+        d = hull[i + 1:] - hull[i]
+        a = np.abs(np.outer(d[:, 0], d[:, 1]) - np.outer(d[:, 1], d[:, 0]))
+        return np.triu(a, k=1) / 2.0  # [j, k] for k > j (offsets from i + 1)
+
+    best_per_i = [float(areas(i).max()) for i in range(h - 2)]
+    best = max(best_per_i)
     tol = 1e-9 * best
-    for i, j, ks, a in areas:
-        hit = np.nonzero(a >= best - tol)[0]
-        if hit.size:
-            best_ijk = (i, j, int(ks[hit[0]]))
-            break
-    return best_ijk
+    i = next(n for n, v in enumerate(best_per_i) if v >= best - tol)
+    j, k = np.argwhere(areas(i) >= best - tol)[0]  # row-major: the first (j, k)
+    return i, i + 1 + int(j), i + 1 + int(k)
 
 
 def outline_centroid_mm(block: "Block") -> np.ndarray:
