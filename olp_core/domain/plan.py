@@ -140,6 +140,32 @@ class MotionSettings(_Frozen):
         "search along their frame's axes")
 
 
+class LibraryUse(_Frozen):
+    """What the program library (:mod:`olp_core.plan.library`) did for one block of a plan.
+
+    ``reuse``: ``exact`` (the seams equal a stored block's up to a rigid motion: every
+    seam's stored attitude tried first), ``variable form`` (same seam topology, other
+    sizes: the stored attitudes tried first on the matched seams) or ``new``;
+    ``hinted``: seams given a stored attitude; ``kept_first``: of those, kept at the
+    first simulated attempt; ``left_from_library``: seams left to the welders without a
+    search (the same block at the same place, cell and options); ``plan_s``: the plan
+    stage's seconds for this block now, ``stored_plan_s`` the stored block's when it was
+    searched, ``saved_s`` their difference (s); ``stored``: this plan was added to the library."""
+
+    block: str
+    reuse: Literal["exact", "variable form", "new"]
+    stored_block: str | None = None
+    stored_id: int | None = None
+    seams: int = 0
+    hinted: int = 0
+    kept_first: int = 0
+    left_from_library: int = 0
+    plan_s: float = 0.0
+    stored_plan_s: float | None = None
+    saved_s: float | None = None
+    stored: bool = False
+
+
 class Plan(_Frozen):
     """The plan stage's artifact.
 
@@ -154,6 +180,8 @@ class Plan(_Frozen):
     skipped: list[SkippedSeam] = Field(default_factory=list)
     untouched: list[SkippedSeam] = Field(default_factory=list)
     motion: MotionSettings = Field(default_factory=MotionSettings)
+    library: list[LibraryUse] | None = Field(None, exclude_if=lambda v: v is None)
+    """Per block what the program library did (only with the planner's ``library`` option)."""
 
     @property
     def programs(self) -> list[NeutralProgram]:

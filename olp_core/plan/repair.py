@@ -38,6 +38,17 @@ if TYPE_CHECKING:
     from olp_core.plan.options import PlanOptions
     from olp_core.simulate import ProgramSimulator
 
+@dataclass(frozen=True)
+class SeamHint:
+    """An attitude to try first for a seam (:mod:`olp_core.plan.library`): the variant,
+    the simulator's way to weld it (``alternative``, 1 = the first) and, for a trimmed
+    variant, why the ends were left to the welders when it was first found."""
+
+    variant: TorchVariant
+    alternative: int = 1
+    trim_reason: str | None = None
+
+
 @dataclass
 class VisitAttempt:
     """One attempt at a visit: a torch variant and the simulator's ``alternative``-th way
@@ -186,7 +197,7 @@ class _Builder:
 
     def search(self, seam: "Seam", reversed_: bool, variants: list[TorchVariant], max_variants: int,
                max_alternatives: int, max_attempts: int, trims: list[tuple[float, float]] = (),
-               hint: TorchVariant | None = None) -> tuple[Any, list[VisitAttempt]]:
+               hint: TorchVariant | None = None, hint_alternative: int = 1) -> tuple[Any, list[VisitAttempt]]:
         """First at most ``max_variants`` attitudes with the simulator's first way to weld
         them (what a controller choosing by the same rule does), then the attitudes again
         with their next ways. When the nominal attempt fails on the torch itself (its
@@ -195,7 +206,9 @@ class _Builder:
         roll 0, then the roll itself: :mod:`olp_core.plan.tool_filter`) is refused without
         a simulation. When no whole-seam attitude passes, the same again with the seam's
         ends left to the welders, ``trims`` (start mm, end mm) in turn. ``hint``: an
-        attitude to try first (the one an earlier plan of the same robot kept)."""
+        attitude to try first (the one an earlier plan of the same robot kept);
+        ``hint_alternative`` > 1: its way to try first (the simulator's ways before it are
+        enumerated, not simulated), then the search as usual."""
         from olp_core.plan.tool_filter import tool_problem
         from olp_core.simulate import blocks_of_program
 
@@ -229,6 +242,18 @@ class _Builder:
                     return why
             return None
 
+        if hint is not None and hint_alternative > 1 and refused(hint) is None:
+            snap = self.pts.mark()
+            _, frag, _, _ = self.visit_steps(seam, hint, reversed_)
+            fprog = self.fragment(frag)
+            self.pts.rollback(snap)
+            seam_steps = next(val[1] for kind, val in blocks_of_program(fprog) if kind == "seam")
+            way = next((a for a in self.sim.seam_alternatives(seam.id, seam_steps, fprog, self.q)
+                        if a.alternative >= hint_alternative), None)
+            if way is not None and way.alternative == hint_alternative:
+                kept = self.attempt(seam, hint, reversed_, way, tries)
+                if kept is not None:
+                    return kept, tries
         lean = max((abs(a) for a in travel_leans_deg(seam)), default=0.0)
         ease_step = min((v.ease_deg for v in variants if v.ease_deg > 0), default=0.0)
         levels = [(0.0, 0.0), *trims]
@@ -287,7 +312,7 @@ def collision_free_program(
     sweeper: VisitSweeper | None, variants: list[TorchVariant], block_name: str, *, boxes=(), rays=None,
     max_variants: int = 24, max_alternatives: int = 4, max_attempts: int = 48,
     on_seam: Callable[[int, int], None] | None = None, trims: list[tuple[float, float]] = (),
-    hints: dict[str, TorchVariant] | None = None,
+    hints: dict[str, TorchVariant | SeamHint] | None = None, leave: dict[str, str] | None = None,
 ) -> RobotRepair:
     """The program of ``robot`` for ``visits`` (seam, reversed) in order, each visit with
     the first of ``variants`` (at most ``max_variants`` of them) and of the simulator's ways to weld it from one
@@ -297,7 +322,10 @@ def collision_free_program(
     ``max_attempts`` per visit. ``trims``: the (start, end) mm of a seam that may be left
     to the welders, in turn, where no attitude welds it whole (:attr:`SeamPlan.trim_mm`).
     ``hints``: seam → the attitude to try first (an earlier plan's, when a robot is planned
-    again without some seams: the visits before the first one left out then replay at once).
+    again without some seams: the visits before the first one left out then replay at once;
+    a :class:`SeamHint` also names the way to weld it and the reason of its trims).
+    ``leave``: seam → why, seams left to the welders without a search (the program
+    library's verdict on the very same block, cell and options: :mod:`olp_core.plan.library`).
 
     ``boxes``/``rays``: the plates for the via heights and touch pairs
     (:func:`olp_core.plan.steps.plan_visit`). Case-3 seams (seed 1) are skipped untried."""
@@ -315,8 +343,15 @@ def collision_free_program(
                                            reason="case 3: concave and unavailable part (seed 1 Fig. 11c)"))
             report(done, len(visits))
             continue
+        if leave and seam.id in leave:
+            out.skipped.append(SkippedSeam(seam=seam.id, robot=robot, reason=leave[seam.id]))
+            report(done, len(visits))
+            continue
+        hint = (hints or {}).get(seam.id)
+        if isinstance(hint, TorchVariant):
+            hint = SeamHint(hint)
         kept, tries = b.search(seam, reversed_, variants, max_variants, max_alternatives, max_attempts, trims,
-                               (hints or {}).get(seam.id))
+                               None if hint is None else hint.variant, 1 if hint is None else hint.alternative)
         out.attempts[seam.id] = tries
         if kept is None:
             nominal = tries[0].problem if tries else "no variant tried"
@@ -337,6 +372,8 @@ def collision_free_program(
         if v.trims:
             update["trim_mm"] = (v.trim_start_mm, v.trim_end_mm)
             update["trim_reason"] = tries[0].problem if tries else None
+            if hint is not None and hint.trim_reason and v == hint.variant and sum(t.simulated for t in tries) == 1:
+                update["trim_reason"] = hint.trim_reason  # kept at once: the reason found when it was searched
         out.seams.append(sp.model_copy(update=update))
         b.line = max(res_out["labels"], default=b.line)
         b.labels.update(res_out["labels"])

@@ -40,6 +40,28 @@ def plan_sections(plan: Plan) -> list[ReportSection]:
     extra = ["verified", "repaired", "attitudes tried"] if any_verified else []
     table = ReportTable(columns=["robot", "steps", "seams", *modes, "touched", *extra], rows=rows,
                         caption="; ".join(caption))
-    return [ReportSection(key="plan", title=f"Plan: {plan.planner}", table=table,
-                          data={"robots": data, "skipped": [s.model_dump() for s in plan.skipped],
-                                "untouched": [s.model_dump() for s in plan.untouched]})]
+    out = [ReportSection(key="plan", title=f"Plan: {plan.planner}", table=table,
+                         data={"robots": data, "skipped": [s.model_dump() for s in plan.skipped],
+                               "untouched": [s.model_dump() for s in plan.untouched]})]
+    if plan.library is not None:
+        out.append(library_section(plan))
+    return out
+
+
+def library_section(plan: Plan) -> ReportSection:
+    """The program library's section: per block reused (exact / variable form / new), the
+    seams hinted and kept at the first attempt, the plan time now against the stored one."""
+    def s(x: float | None) -> str:
+        return "" if x is None else f"{x:.1f}"
+
+    rows = [[u.block, u.reuse, u.stored_block or "", str(u.seams), str(u.hinted), str(u.kept_first),
+             str(u.left_from_library), s(u.plan_s), s(u.stored_plan_s), s(u.saved_s), "yes" if u.stored else "no"]
+            for u in plan.library]
+    saved = sum(u.saved_s or 0.0 for u in plan.library)
+    reused = sum(1 for u in plan.library if u.reuse != "new")
+    table = ReportTable(columns=["block", "reuse", "stored block", "seams", "hinted", "kept at first attempt",
+                                 "left as stored", "plan s", "stored plan s", "saved s", "stored"], rows=rows,
+                        caption=f"{reused} of {len(plan.library)} blocks reused; {saved:.1f} s saved")
+    return ReportSection(key="library", title="Program library", table=table,
+                         data={"blocks": [u.model_dump() for u in plan.library], "reused": reused,
+                               "saved_s": round(saved, 3)})

@@ -42,6 +42,10 @@ class StandardPlanner(Planner):
                                               "links; as the check stage's clearance_mm), mm")
         torch_window: TorchWindow = Field(default_factory=TorchWindow, description="the freedoms tried where "
                                           "the nominal attitude collides")
+        library: str | None = Field(None, description="the program library (with verify): a SQLite file "
+                                    "(relative to the job file) or a SQLAlchemy URL (e.g. postgresql+psycopg://…); "
+                                    "a block equal to a stored one up to a rigid motion, or of the same shape with "
+                                    "other sizes, tries the stored torch attitudes first; new blocks are stored")
         workers: int = Field(0, ge=0, le=64, description="robots planned side by side in worker processes "
                              "(0: one per core; 1: in turn, in this process); the plan is the same")
 
@@ -56,6 +60,8 @@ class StandardPlanner(Planner):
             from olp_core.plan.verified import verified_plan
 
             return verified_plan(block, seams, sequence, ctx, o)
+        if o.library:
+            ctx.warn("plan: the program library is used only with verify: true (it stores the attitudes found)")
         steps = plan_programs(seams, sequence, ctx.cell, block.name, o, block=block)
         for s in steps.skipped:
             ctx.warn(f"seam {s.seam} ({s.robot}): not programmed: {s.reason}")

@@ -41,6 +41,9 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
     from olp_core.plan.vias import plate_boxes_from_block
     from olp_core.simulate import robot_simulator
 
+    import time
+
+    t0 = time.perf_counter()
     cell = ctx.cell
     by_id = seams.by_id()
     names = {r.name for r in cell.robots}
@@ -69,6 +72,11 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
 
     dropped: dict[str, dict[str, str]] = {r: {} for r, *_ in work}  # robot → seam → why (robot–robot)
     hints: dict[str, dict] = {}  # robot → seam → the attitude an earlier round kept
+    lib = _library(block, seams, ctx, o)
+    lib_hints: dict = {} if lib is None else {k: v for x in lib[1] for k, v in x.hints.items()}
+    leave: dict[str, str] = {} if lib is None else {k: v for x in lib[1] for k, v in x.leave.items()}
+    if lib_hints:
+        hints = {r: dict(lib_hints) for r, *_ in work}
 
     def plan_one(i: int, on_seam) -> "RobotRepair":
         robot, mount, model, visits = work[i]
@@ -79,10 +87,13 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
         return collision_free_program(robot, visits, o, sim, sweeper, variants, block.name, boxes=boxes, rays=rays,
                                       max_variants=w.max_variants, max_alternatives=w.alternatives,
                                       max_attempts=w.max_attempts, on_seam=on_seam, trims=trims,
-                                      hints=hints.get(robot))
+                                      hints=hints.get(robot), leave=leave)
 
     order = [r for r, *_ in work]
     reps = dict(zip(order, run_per_robot(plan_one, order, o.workers, ctx)))
+    first = {s: (rep.kept[s], sum(1 for a in rep.attempts.get(s, []) if a.simulated))
+             for rep in reps.values() for s in rep.kept}
+    kept_any = _kept_hints(reps.values(), {})
     if world is not None and world.options.robot_robot:
         from olp_core.plan.robot_conflicts import conflicting_seams
 
@@ -93,10 +104,12 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
             again = sorted(conflicts, key=order.index)
             for r in again:
                 dropped[r].update(conflicts[r])
-                hints[r] = dict(reps[r].kept)
+                hints[r] = {**lib_hints, **{s: v for s, v in reps[r].kept.items()
+                                            if not (s in lib_hints and lib_hints[s].variant == v)}}
             idx = [order.index(r) for r in again]
             reps.update(zip(again, run_per_robot(lambda j, on_seam, idx=idx: plan_one(idx[j], on_seam), again,
                                                  o.workers, ctx)))
+            kept_any = _kept_hints((reps[r] for r in again), kept_any)
         else:
             if conflicting_seams(world, reps, o.collision_margin_mm):
                 ctx.warn(f"plan: robots still come nearer each other than their clearance after "
@@ -117,5 +130,56 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
         untouched += rep.untouched
         if rep.program is not None:
             robots.append(RobotPlan(robot=robot, program=rep.program, seams=rep.seams))
+    uses = None
+    if lib is not None:
+        kinds = {s.seam: (s.reason, "robots" if s.seam in dropped.get(s.robot, {}) else
+                          "case3" if s.reason.startswith("case 3") else "search") for s in skipped}
+        uses = _record(lib, kept_any, kinds, first, time.perf_counter() - t0, block, cell)
     return Plan(planner="standard", block=block.name, robots=robots, skipped=skipped, untouched=untouched,
-                motion=o.motion)
+                motion=o.motion, library=uses)
+
+
+def _kept_hints(reps, into: dict) -> dict:
+    """Seam → :class:`~olp_core.plan.repair.SeamHint` of what ``reps`` kept (added to ``into``)."""
+    from olp_core.plan.repair import SeamHint
+
+    for rep in reps:
+        for sp in rep.seams:
+            if sp.seam in rep.kept:
+                into[sp.seam] = SeamHint(rep.kept[sp.seam], sp.alternative, sp.trim_reason)
+    return into
+
+
+def _library(block: "Block", seams: "SeamSet", ctx: "StageContext", o: "StandardPlanner.Options"):
+    """(library, per block its lookup, context hash), or None without the ``library`` option."""
+    if not o.library:
+        return None
+    from olp_core.plan.library import context_hash, look_up
+    from olp_core.plan.library_store import ProgramLibrary, library_url
+
+    lib = ProgramLibrary(library_url(o.library, ctx.job_dir))
+    models = sorted({r.model for r in ctx.cell.robots})
+    ch = context_hash(ctx.cell, o, block, models)
+    members = [(block.name, sorted({s.id.split("/", 1)[0] for s in seams.seams}))]  # one member: the block
+    looks = look_up(lib, members, seams.seams, ch)
+    for x in looks:
+        if x.reuse != "new":
+            ctx.progress(f"plan: library: {x.name} is {x.reuse} of {x.stored.name}: {len(x.hints)} seams hinted")
+    return lib, looks, ch, models
+
+
+def _record(lib, kept: dict, skipped: dict, first: dict, plan_s: float, block: "Block", cell) -> list:
+    """Store every block without an exact match; the plan's ``library`` entries."""
+    from olp_core.plan.library import library_uses, stored_seams
+
+    library, looks, ch, models = lib
+    ids = {}
+    try:
+        for x in looks:
+            if x.reuse != "exact" and x.seams:
+                ids[x.name] = library.store(x.name, x.sig, ch, plan_s * len(x.seams) / max(
+                    1, sum(len(y.seams) for y in looks)), [r.name for r in cell.robots], models,
+                    stored_seams(x, kept, skipped))
+    finally:
+        library.close()
+    return library_uses(looks, first, plan_s, ids)
