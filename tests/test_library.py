@@ -276,7 +276,10 @@ def test_a_second_plan_from_the_library_keeps_every_seam_at_once_and_the_same_pr
     second, t2 = _plan(tmp_path / "two", library="programs.sqlite")
     [u2] = second.library
     assert (u2.reuse, u2.stored_block, u2.hinted, u2.kept_first, u2.left_from_library) == ("exact", "b", 2, 2, 1)
-    assert _simulated(second) == {"W-1": 1, "W-2": 1}  # every kept seam at its first attempt
+    # every kept seam at its first simulated attempt (kept_first); W-1's attempts also count the
+    # tool filter's verdict on its roll-0 tilt, asked before any simulation
+    again = _simulated(second)
+    assert again["W-2"] == 1 and again["W-1"] <= 2 < tries["W-1"]
     assert [p.model_dump_json() for p in second.programs] == [p.model_dump_json() for p in first.programs]
     assert [s.model_dump() for s in second.skipped] == [s.model_dump() for s in first.skipped]
     assert u2.plan_s < u1.plan_s and u2.saved_s == pytest.approx(u2.stored_plan_s - u2.plan_s, abs=2e-3)
@@ -287,3 +290,29 @@ def test_a_second_plan_from_the_library_keeps_every_seam_at_once_and_the_same_pr
     [_, lib] = plan_sections(second)
     assert lib.key == "library" and lib.table.rows[0][:7] == ["b", "exact", "b", "3", "2", "2", "1"]
     assert lib.data["reused"] == 1 and lib.data["saved_s"] > 0
+
+
+def test_a_job_names_its_library_and_the_report_says_what_was_reused(tmp_path):
+    import json
+
+    from olp_core.jobs import load_job
+    from olp_core.runner import run_job
+    from olp_core.testing import TOY_JOB, toy_plugins, write_toy_job
+
+    job = TOY_JOB.replace("verify: false", "verify: true\n      library: db/programs.sqlite\n"
+                          "      torch_window: {max_variants: 2, trim_mm: []}")
+    path = write_toy_job(tmp_path, job=job)
+    a = run_job(load_job(path), toy_plugins(), out=tmp_path / "a", allow_issues=True)
+    assert (tmp_path / "db" / "programs.sqlite").exists()  # relative to the job file
+    s1 = json.loads((tmp_path / "a" / "summary.json").read_text())["sections"]["library"]
+    assert [(b["block"], b["reuse"], b["seams"], b["stored"]) for b in s1["blocks"]] == [("block", "new", 2, True)]
+    b = run_job(load_job(path), toy_plugins(), out=tmp_path / "b", allow_issues=True)
+    s2 = json.loads((tmp_path / "b" / "summary.json").read_text())["sections"]["library"]
+    [u] = s2["blocks"]
+    # the toy arm reaches neither seam: the same block, cell and options leave both to the welders unsearched
+    assert (u["reuse"], u["stored_block"], u["left_from_library"], u["stored"]) == ("exact", "block", 2, False)
+    assert s2["reused"] == 1
+    plan_a = json.loads((tmp_path / "a" / "artifacts" / "plan.json").read_text())
+    plan_b = json.loads((tmp_path / "b" / "artifacts" / "plan.json").read_text())
+    assert plan_a["skipped"] == plan_b["skipped"] and len(plan_a["skipped"]) == 2
+    assert a.summary["exit_code"] == b.summary["exit_code"]

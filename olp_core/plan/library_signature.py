@@ -18,11 +18,12 @@ its seams is which.
   within ``tol_mm`` in the canonical frames.
 - **Topology**: the graph whose nodes are the labelled seams and whose edges join two
   seams with end points within :data:`JOIN_MM` of each other, or an end point within it
-  of the other seam's line between its ends (a T joint: how seams meet); its hash is a Weisfeiler–Lehman hash (3 rounds), independent of file order and
-  of sizes. A **variable-form match** is a label-preserving one-to-one map of seams
-  (the least-cost assignment of their mid points in the canonical frame scaled to the
-  block's extents, so a block stretched along an axis maps onto itself) that carries
-  every edge of the graph to an edge.
+  of the other seam's line between its ends (a T joint: how seams meet); its hash is a
+  Weisfeiler–Lehman hash (3 rounds), independent of file order and of sizes. A
+  **variable-form match** is a label-preserving one-to-one map of seams (the least-cost
+  assignment of their mid points in the canonical frame scaled to the block's extents,
+  so a block stretched along an axis maps onto itself) that carries every edge of the
+  graph to an edge.
 
 The **canonical index** of a seam is its place in the order by (label, canonical mid
 point rounded to 0.1 mm): the same for every placement and file order of the block.
