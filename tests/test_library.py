@@ -210,6 +210,10 @@ def test_a_bad_library_url_is_one_clear_line(tmp_path):
 
     with pytest.raises(UserInputError, match="not a database URL"):
         ProgramLibrary("nosuchdialect://x/y")
+    pytest.importorskip("psycopg")
+    with pytest.raises(UserInputError, match="cannot open the database") as e:  # no server listens on port 1
+        ProgramLibrary("postgresql+psycopg://yard:secret@127.0.0.1:1/programs")
+    assert "secret" not in str(e.value) and "\n" not in str(e.value)
 
 
 # --- a verified plan made twice --------------------------------------------------------------

@@ -69,6 +69,16 @@ def library_url(where: str, base: Path) -> str:
     return f"sqlite:///{p.resolve()}"
 
 
+def shown_url(url: str) -> str:
+    """``url`` with its password hidden (for messages and the report)."""
+    try:
+        import sqlalchemy as sa
+
+        return sa.make_url(url).render_as_string(hide_password=True)
+    except Exception:  # not a URL SQLAlchemy parses: nothing to hide
+        return url
+
+
 class ProgramLibrary:
     """The blocks programmed so far, at ``url`` (tables created when absent)."""
 
@@ -76,13 +86,15 @@ class ProgramLibrary:
         import sqlalchemy as sa
 
         self.url = url
+        self.shown = shown_url(url)
         if url.startswith("sqlite:///"):
             Path(url[len("sqlite:///"):]).parent.mkdir(parents=True, exist_ok=True)
         try:
             self.engine = sa.create_engine(url, future=True, **({"connect_args": {"timeout": 60}}
                                                                  if url.startswith("sqlite") else {}))
         except (sa.exc.ArgumentError, ImportError, ValueError) as exc:
-            raise UserInputError(f"plan: library {url!r}: not a database URL SQLAlchemy can open ({exc})") from None
+            raise UserInputError(f"plan: library {self.shown!r}: not a database URL SQLAlchemy can open "
+                                 f"({exc})") from None
         md = sa.MetaData()
         self.schema = sa.Table("olp_library_schema", md, sa.Column("version", sa.Integer, nullable=False))
         self.blocks = sa.Table(
@@ -109,7 +121,7 @@ class ProgramLibrary:
         try:
             self._create(md)
         except sa.exc.OperationalError as exc:
-            raise UserInputError(f"plan: library {url!r}: cannot open the database "
+            raise UserInputError(f"plan: library {self.shown!r}: cannot open the database "
                                  f"({str(exc.orig).strip().splitlines()[0]})") from None
 
     def _create(self, md) -> None:
@@ -127,7 +139,7 @@ class ProgramLibrary:
             if not rows:
                 c.execute(self.schema.insert().values(version=SCHEMA_VERSION))
             elif max(rows) != SCHEMA_VERSION:
-                raise UserInputError(f"plan: library {self.url!r} has schema version {max(rows)}; this olp "
+                raise UserInputError(f"plan: library {self.shown!r} has schema version {max(rows)}; this olp "
                                      f"reads version {SCHEMA_VERSION}")
 
     def candidates(self, topology_hash: str) -> list[StoredBlock]:

@@ -134,7 +134,7 @@ def verified_plan(block: "Block", seams: "SeamSet", sequence: "Sequence", ctx: "
     if lib is not None:
         kinds = {s.seam: (s.reason, "robots" if s.seam in dropped.get(s.robot, {}) else
                           "case3" if s.reason.startswith("case 3") else "search") for s in skipped}
-        uses = _record(lib, kept_any, kinds, first, time.perf_counter() - t0, block, cell)
+        uses = _record(lib, kept_any, kinds, first, time.perf_counter() - t0, ctx)
     return Plan(planner="standard", block=block.name, robots=robots, skipped=skipped, untouched=untouched,
                 motion=o.motion, library=uses)
 
@@ -162,14 +162,18 @@ def _library(block: "Block", seams: "SeamSet", ctx: "StageContext", o: "Standard
     ch = context_hash(ctx.cell, o, block, models)
     members = [(block.name, sorted({s.id.split("/", 1)[0] for s in seams.seams}))]  # one member: the block
     looks = look_up(lib, members, seams.seams, ch)
+    lib.engine.dispose()  # no connection is inherited by the planner's forked workers; the store opens its own
     for x in looks:
         if x.reuse != "new":
             ctx.progress(f"plan: library: {x.name} is {x.reuse} of {x.stored.name}: {len(x.hints)} seams hinted")
     return lib, looks, ch, models
 
 
-def _record(lib, kept: dict, skipped: dict, first: dict, plan_s: float, block: "Block", cell) -> list:
-    """Store every block without an exact match; the plan's ``library`` entries."""
+def _record(lib, kept: dict, skipped: dict, first: dict, plan_s: float, ctx: "StageContext") -> list:
+    """Store every block without an exact match (a database that fails now is warned
+    about: the plan is kept); the plan's ``library`` entries."""
+    import sqlalchemy as sa
+
     from olp_core.plan.library import library_uses, stored_seams
 
     library, looks, ch, models = lib
@@ -178,8 +182,10 @@ def _record(lib, kept: dict, skipped: dict, first: dict, plan_s: float, block: "
         for x in looks:
             if x.reuse != "exact" and x.seams:
                 ids[x.name] = library.store(x.name, x.sig, ch, plan_s * len(x.seams) / max(
-                    1, sum(len(y.seams) for y in looks)), [r.name for r in cell.robots], models,
+                    1, sum(len(y.seams) for y in looks)), [r.name for r in ctx.cell.robots], models,
                     stored_seams(x, kept, skipped))
+    except sa.exc.SQLAlchemyError as exc:
+        ctx.warn(f"plan: library {library.shown!r}: the plan was not stored: {str(exc).splitlines()[0]}")
     finally:
         library.close()
     return library_uses(looks, first, plan_s, ids)
