@@ -183,10 +183,12 @@ def test_store_and_look_up_in_postgresql(postgres_url):
     eng.dispose()
 
 
-def test_two_writers_at_once_store_whole_blocks(tmp_path):
+@pytest.mark.parametrize("server", ["sqlite", "postgresql"])
+def test_two_writers_at_once_store_whole_blocks(tmp_path, server, request):
     from concurrent.futures import ThreadPoolExecutor
 
-    url = library_url(str(tmp_path / "l.sqlite"), tmp_path)
+    url = library_url(str(tmp_path / "l.sqlite"), tmp_path) if server == "sqlite" else \
+        request.getfixturevalue("postgres_url")
     base = _frame_block()
 
     def write(k: int) -> int:

@@ -127,12 +127,12 @@ class ProgramLibrary:
     def _create(self, md) -> None:
         import sqlalchemy as sa
 
-        for attempt in (1, 2):  # two writers creating the tables at once: the loser sees them the second time
+        for attempt in (1, 2, 3):  # writers creating the tables at once: the losers see them the next time
             try:
                 md.create_all(self.engine, checkfirst=True)
                 break
-            except (sa.exc.IntegrityError, sa.exc.ProgrammingError):
-                if attempt == 2:
+            except sa.exc.DBAPIError as exc:
+                if attempt == 3 or not any(w in str(exc.orig).lower() for w in ("exist", "duplicate")):
                     raise
         with self.engine.begin() as c:
             rows = c.execute(sa.select(self.schema.c.version)).scalars().all()
