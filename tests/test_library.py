@@ -233,21 +233,28 @@ def _box(name: str, lo, hi) -> Mesh:
     return Mesh(name=name, vertices=v, faces=f)
 
 
-def _plan(tmp_path: Path, **options):
+def _plan(tmp_path: Path, sx: float = 1.0, **options):
     """A FANUC M-6iB at the origin: a seam beside a wall (the nominal wrist hits it: a
-    roll mends it), a free seam, and a seam in a slot no attitude enters."""
+    roll mends it), a free seam, and a seam in a slot no attitude enters; ``sx``: the
+    block (plates and seams) scaled by this along x about x = 800 mm."""
     from olp_core.plan.standard import StandardPlanner
     from olp_core.plugins import load_plugins
     from olp_core.stages import PlanInputs
 
     cell = Cell(robots=[RobotMount(name="R1", model="fanuc_m6ib", base=(0.0, 0.0, 450.0, 0.0))])
     ctx = StageContext(cell=cell, out_dir=tmp_path, job_dir=tmp_path, plugins=load_plugins())
-    plates = [_box("FLOOR", *FLOOR), _box("WALL", (650.0, -400.0, 0.0), (670.0, 400.0, 400.0)),
-              _box("SLOT-A", (950.0, 500.0, 0.0), (970.0, 900.0, 500.0)),
-              _box("SLOT-B", (1030.0, 500.0, 0.0), (1050.0, 900.0, 500.0))]
+    def x(v: float) -> float:
+        return 800.0 + sx * (v - 800.0)
+
+    def box(name, lo, hi):
+        return _box(name, (x(lo[0]), *lo[1:]), (x(hi[0]), *hi[1:]))
+
+    plates = [_box("FLOOR", *FLOOR), box("WALL", (650.0, -400.0, 0.0), (670.0, 400.0, 400.0)),
+              box("SLOT-A", (950.0, 500.0, 0.0), (970.0, 900.0, 500.0)),
+              box("SLOT-B", (1030.0, 500.0, 0.0), (1050.0, 900.0, 500.0))]
     seams = [_seam("W-1", (800.0, -150.0, 0.0), (800.0, 150.0, 0.0)),
-             _seam("W-2", (600.0, 500.0, 0.0), (600.0, 700.0, 0.0)),
-             _seam("W-3", (1000.0, 550.0, 0.0), (1000.0, 850.0, 0.0))]
+             _seam("W-2", (x(600.0), 500.0, 0.0), (x(600.0), 700.0, 0.0)),
+             _seam("W-3", (x(1000.0), 550.0, 0.0), (x(1000.0), 850.0, 0.0))]
     block = Block(name="b", geometry=BlockGeometry(meshes=plates))
     ss = SeamSet(block="b", classifier="test", seams=seams)
     seq = Sequence(sequencer="test", robots=[RobotSequence(robot="R1", visits=[SeamVisit(seam=s.id) for s in seams])])
@@ -296,6 +303,20 @@ def test_a_second_plan_from_the_library_keeps_every_seam_at_once_and_the_same_pr
     [_, lib] = plan_sections(second)
     assert lib.key == "library" and lib.table.rows[0][:7] == ["b", "exact", "b", "3", "2", "2", "1"]
     assert lib.data["reused"] == 1 and lib.data["saved_s"] > 0
+
+    # the block scaled 0.8 along x: the variable form; both kept seams are tried with their
+    # stored attitudes first, the slot's seam is searched again (it is another block)
+    small, _ = _plan(tmp_path / "two", sx=0.8, library="programs.sqlite")
+    [u3] = small.library
+    assert (u3.reuse, u3.stored_block, u3.hinted, u3.left_from_library, u3.stored) == ("variable form", "b", 2, 0,
+                                                                                      True)
+    # W-2 keeps its stored attitude at once; the wall is 104 mm from W-1 now (130 mm before):
+    # its stored roll is tried first, collides, and the search goes on to one that is free
+    kept = {s.seam: s.attitude for r in small.robots for s in r.seams}
+    stored = {s.seam: s.attitude for r in first.robots for s in r.seams}
+    assert u3.kept_first == 1 and kept["W-2"] == stored["W-2"] == "nominal"
+    assert kept["W-1"].startswith("roll ") and kept["W-1"] != stored["W-1"]
+    assert [s.seam for s in small.skipped] == ["W-3"]
 
 
 def test_a_job_names_its_library_and_the_report_says_what_was_reused(tmp_path):
