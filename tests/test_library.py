@@ -343,3 +343,24 @@ def test_a_job_names_its_library_and_the_report_says_what_was_reused(tmp_path):
     plan_b = json.loads((tmp_path / "b" / "artifacts" / "plan.json").read_text())
     assert plan_a["skipped"] == plan_b["skipped"] and len(plan_a["skipped"]) == 2
     assert a.summary["exit_code"] == b.summary["exit_code"]
+
+
+def test_each_member_of_a_floor_is_looked_up_on_its_own(tmp_path):
+    from olp_core.plan.library import library_uses, member_seams
+
+    base = _frame_block()
+    moved = _moved(base, 90.0, (9000.0, 0.0, 0.0), shuffle_seed=None)
+    split = [_seam("Z-1/1", (0, 0, 0), (400, 0, 0)), _seam("Z-1/2", (400, 0, 0), (900, 0, 0))]
+    assert [s.id for s in member_seams(split + base, ["Z-1"])] == ["Z-1/1", "Z-1/2"]
+    url = library_url("l.sqlite", tmp_path)
+    with ProgramLibrary(url) as lib:
+        [look] = look_up(lib, [("A", [s.id for s in base])], base, "ctx")
+        lib.store("A", look.sig, "ctx", 30.0, ["R1"], ["m"], stored_seams(look, ATTITUDES, SKIPPED))
+        looks = look_up(lib, [("A2", [s.id for s in base]), ("B", [s.id for s in moved]),
+                              ("C", ["Z-1"])], base + moved + split, "ctx")
+    assert [(x.name, x.reuse, len(x.seams), len(x.hints)) for x in looks] == [
+        ("A2", "exact", 7, 6), ("B", "exact", 7, 6), ("C", "new", 2, 0)]
+    first = {"W-1": (ATTITUDES["W-1"].variant, 1), "X-W-1": (ATTITUDES["W-1"].variant, 3)}
+    uses = library_uses(looks, first, 16.0, {"C": 3})
+    assert [(u.block, u.kept_first, u.plan_s, u.stored_plan_s, u.saved_s, u.stored) for u in uses] == [
+        ("A2", 1, 7.0, 30.0, 23.0, False), ("B", 0, 7.0, 30.0, 23.0, False), ("C", 0, 2.0, None, None, True)]
