@@ -146,6 +146,20 @@ def _store_and_look_up(url: str):
         assert new.reuse == "new" and new.hints == {}
 
 
+def test_an_exact_match_does_not_hang_on_the_topology_threshold(tmp_path):
+    # the stiffener's end 1.8 mm from the rectangle's side (a T joint), then 2.2 mm: the
+    # topology hashes differ, the seams are still equal within 0.5 mm
+    a, b = _frame_block(ly=800.0), _frame_block(ly=800.0)
+    a[6] = _seam("W-7", (1400, 1.8, 0), (1400, 700, 0), GeometryClass.HORIZONTAL_LINE, 4)
+    b[6] = _seam("W-7", (1400, 2.2, 0), (1400, 700, 0), GeometryClass.HORIZONTAL_LINE, 4)
+    assert _sig(a).topology_hash() != _sig(b).topology_hash()
+    with ProgramLibrary(library_url("l.sqlite", tmp_path)) as lib:
+        [look] = look_up(lib, [("a", [s.id for s in a])], a, "ctx")
+        lib.store("a", look.sig, "ctx", 1.0, ["R1"], ["m"], stored_seams(look, ATTITUDES, SKIPPED))
+        [found] = look_up(lib, [("b", [s.id for s in b])], b, "ctx")
+    assert found.reuse == "exact" and found.hints == ATTITUDES
+
+
 def test_store_and_look_up_in_a_sqlite_file(tmp_path):
     url = library_url("lib/programs.sqlite", tmp_path)
     assert url == f"sqlite:///{tmp_path.resolve()}/lib/programs.sqlite"
@@ -203,7 +217,7 @@ def test_two_writers_at_once_store_whole_blocks(tmp_path, server, request):
         ids = list(ex.map(write, range(8)))
     assert sorted(ids) == list(range(1, 9))
     with ProgramLibrary(url) as lib:
-        cands = lib.candidates(_sig(base).topology_hash())
+        cands = lib.candidates(topology_hash=_sig(base).topology_hash())
         assert len(cands) == 8 and all(len(c.seams) == 7 for c in cands)
 
 

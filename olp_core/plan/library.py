@@ -125,15 +125,16 @@ def look_up(lib: ProgramLibrary, members: Sequence[tuple[str, Sequence[str]]], s
         out.append(look)
         if not mine:
             continue
-        cands = lib.candidates(sig.topology_hash())
         found: tuple[str, StoredBlock, list[SeamMatch]] | None = None
-        for cand in cands:
+        # exact: every block with as many seams (not only those of the same topology hash,
+        # whose edges an end point near JOIN_MM from another may tip)
+        for cand in lib.candidates(seam_count=len(mine)):
             m = exact_match(cand.signature, sig, tol_mm)
             if m is not None:
                 found = ("exact", cand, m)
                 break
         if found is None:
-            for cand in cands:
+            for cand in lib.candidates(topology_hash=sig.topology_hash()):
                 m = topology_match(cand.signature, sig)
                 if m is not None:
                     found = ("variable form", cand, m)

@@ -4,7 +4,7 @@ SQLAlchemy URL where a yard shares one server (PostgreSQL: ``postgresql+psycopg:
 Tables (schema version :data:`SCHEMA_VERSION`, in ``olp_library_schema``):
 
 - ``olp_library_blocks``: ``id``, ``name``, ``signature_hash``, ``topology_hash``
-  (:mod:`olp_core.plan.library_signature`), ``context_hash`` (the cell and planner
+  (:mod:`olp_core.plan.library_signature`), ``seam_count``, ``context_hash`` (the cell and planner
   options the plan was made with), ``created`` (UTC, ISO 8601), ``plan_s`` (the plan
   stage's seconds for the block, s), ``robots`` and ``models`` (JSON lists),
   ``signature`` (JSON: the seams in the canonical frame, mm);
@@ -104,6 +104,7 @@ class ProgramLibrary:
             sa.Column("signature_hash", sa.String(64), nullable=False, index=True),
             sa.Column("topology_hash", sa.String(64), nullable=False, index=True),
             sa.Column("context_hash", sa.String(64), nullable=False),
+            sa.Column("seam_count", sa.Integer, nullable=False, index=True),
             sa.Column("created", sa.String(32), nullable=False),
             sa.Column("plan_s", sa.Float, nullable=False),
             sa.Column("robots", sa.Text, nullable=False),
@@ -142,13 +143,18 @@ class ProgramLibrary:
                 raise UserInputError(f"plan: library {self.shown!r} has schema version {max(rows)}; this olp "
                                      f"reads version {SCHEMA_VERSION}")
 
-    def candidates(self, topology_hash: str) -> list[StoredBlock]:
-        """The stored blocks with this topology hash, newest first."""
+    def candidates(self, topology_hash: str | None = None, seam_count: int | None = None) -> list[StoredBlock]:
+        """The stored blocks with this topology hash and/or number of seams, newest first."""
         import sqlalchemy as sa
 
         b, s = self.blocks, self.seams
+        q = sa.select(b)
+        if topology_hash is not None:
+            q = q.where(b.c.topology_hash == topology_hash)
+        if seam_count is not None:
+            q = q.where(b.c.seam_count == seam_count)
         with self.engine.connect() as c:
-            rows = c.execute(sa.select(b).where(b.c.topology_hash == topology_hash).order_by(b.c.id.desc())).all()
+            rows = c.execute(q.order_by(b.c.id.desc())).all()
             out = []
             for r in rows:
                 seams = {}
@@ -169,7 +175,8 @@ class ProgramLibrary:
         with self.engine.begin() as c:
             res = c.execute(self.blocks.insert().values(
                 name=name, signature_hash=sig.signature_hash(), topology_hash=sig.topology_hash(),
-                context_hash=context_hash, created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                context_hash=context_hash, seam_count=len(sig.labels),
+                created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
                 plan_s=float(plan_s), robots=json.dumps(robots), models=json.dumps(models),
                 signature=json.dumps(sig.to_json())))
             bid = int(res.inserted_primary_key[0])
