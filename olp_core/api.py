@@ -37,6 +37,8 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.commands",  # command_group, exit_with_error
     "olp_core.jobs",  # load_job: a command that reads a job's cell
     "olp_core.plugins",  # load_plugins: a command that needs the registry (robot models)
+    "olp_core.runner",  # run_job, default_output: a command that runs a job it was given (olp studio JOB)
+    "olp_core.artifacts",  # load_artifact, artifact_path, artifact_model: reading a finished run (olp studio)
     # geometry
     "olp_core.geometry.arcs",
     "olp_core.geometry.raycast",
