@@ -6,7 +6,9 @@
   ({W}), ``base`` (the arm's base frame: moves with a gantry), ``object`` (the block's {O},
   from the cell's placement) or ``tool`` (the TCP itself) — then solved by the core's IK
   (:class:`~olp_core.kinematics.ik.IkSolver`): every branch, the one nearest the current
-  configuration inside the limits and away from a singularity chosen. A gantry's axes stay
+  configuration inside the limits chosen. As on a pendant, a jog never flips the arm: it
+  is refused when that branch is not the current one, or when it is within the singularity
+  threshold (the robot stays and the result says why). A gantry's axes stay
   where they are (a coordinate jog moves the arm; the gantry is jogged axis by axis).
 
 Translation runs along the frame's axes; a rotation turns the tool about the frame's axes
@@ -202,16 +204,17 @@ class Jogger:
             return self._result(False, self.q, "joint_limit: every solution is beyond a limit: " + "; ".join(viol),
                                 **common)
         idx = np.flatnonzero(inside)
-        order = idx[np.argsort(nearness_key(cand[idx], self.q, kin.vmax), kind="stable")]
-        best_sig = 0.0
-        for b in order:
-            sig = kin.singularity_measure(cand[b])
-            if sig >= s.ik.singular_below:
-                self.q = cand[b].copy()
-                return self._result(True, self.q, "", branch=int(b), **common)
-            best_sig = max(best_sig, sig)
-        return self._result(False, self.q, f"singular: every solution is within the singularity threshold "
-                                           f"(measure {best_sig:.4f} < {s.ik.singular_below})", **common)
+        b = int(idx[np.argmin(nearness_key(cand[idx], self.q, kin.vmax))])
+        if current is not None and b != current:
+            return self._result(False, self.q, f"branch_change: the target is not reachable on the current IK "
+                                               f"branch {current} within the limits (nearest is branch {b}); "
+                                               "a jog does not flip the arm", branch=b, **common)
+        sig = kin.singularity_measure(cand[b])
+        if sig < s.ik.singular_below:
+            return self._result(False, self.q, f"singular: the target is within the singularity threshold "
+                                               f"(measure {sig:.4f} < {s.ik.singular_below})", branch=b, **common)
+        self.q = cand[b].copy()
+        return self._result(True, self.q, "", branch=b, **common)
 
     def current_branch(self) -> int | None:
         """The eaik branch (0..7) the current configuration is on: the branch whose solution
