@@ -33,6 +33,9 @@ ROBOT_RGB = ((0.90, 0.30, 0.10), (0.10, 0.45, 0.90), (0.15, 0.65, 0.25), (0.70, 
 """Seam colours, one per robot in the cell's order (repeating past six)."""
 MANUAL_RGB = (0.45, 0.45, 0.45)
 """Colour of a seam no robot welds (the manual-welding list)."""
+MAX_BLOCK_TRIANGLES = 100_000
+"""The block is decimated to at most this many triangles for the browser (a software
+renderer draws ~100 k triangles in ~140 ms, docs: the studio's README)."""
 MESH_FILENAME = re.compile(r"<mesh\b[^>]*\bfilename\s*=\s*\"([^\"]*)\"")
 
 
@@ -136,8 +139,9 @@ class StudioState:
                 return r
         raise KeyError(name)
 
-    def block_mesh_m(self):
-        """The block's plates as one ``trimesh.Trimesh`` in {W}, metres (None without geometry)."""
+    def block_mesh_m(self, max_triangles: int = MAX_BLOCK_TRIANGLES):
+        """The block's plates as one ``trimesh.Trimesh`` in {W}, metres (None without
+        geometry), decimated to at most ``max_triangles`` (:func:`decimated`)."""
         import trimesh
 
         if self.block is None or not self.block.geometry.meshes:
@@ -150,7 +154,9 @@ class StudioState:
             if not len(f):
                 continue
             parts.append(trimesh.Trimesh((v @ w[:3, :3].T + w[:3, 3]) / 1000.0, f, process=False))
-        return trimesh.util.concatenate(parts) if parts else None
+        if not parts:
+            return None
+        return decimated(trimesh.util.concatenate(parts), max_triangles)
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -186,6 +192,33 @@ class StudioState:
 
 
 # ---------------------------------------------------------------------- helpers
+def decimated(mesh, max_triangles: int):
+    """``mesh`` with at most ``max_triangles`` triangles, by vertex clustering: vertices
+    snapped to a cubic grid (the cell doubled until the mesh fits), merged, and the triangles
+    that collapse dropped. A mesh already small enough is returned as it is."""
+    import trimesh
+
+    if len(mesh.faces) <= max_triangles:
+        return mesh
+    v, f = np.asarray(mesh.vertices, float), np.asarray(mesh.faces, np.int64)
+    extent = float(np.max(v.max(axis=0) - v.min(axis=0))) or 1.0
+    cell = extent / 4096.0
+    while True:
+        keys = np.floor((v - v.min(axis=0)) / cell).astype(np.int64)
+        uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+        ff = inverse.reshape(-1)[f]
+        ff = ff[(ff[:, 0] != ff[:, 1]) & (ff[:, 1] != ff[:, 2]) & (ff[:, 0] != ff[:, 2])]
+        if len(ff):  # a triangle twice (two collapsed onto one) drawn once, its winding kept
+            ff = ff[np.sort(np.unique(np.sort(ff, axis=1), axis=0, return_index=True)[1])]
+        if len(ff) <= max_triangles:
+            break
+        cell *= 2.0
+    centres = np.zeros((len(uniq), 3))
+    np.add.at(centres, inverse.reshape(-1), v)
+    centres /= np.bincount(inverse.reshape(-1), minlength=len(uniq))[:, None]
+    return trimesh.Trimesh(centres, ff, process=False)
+
+
 def _summary(outdir: Path) -> dict[str, Any]:
     path = outdir / "summary.json"
     if not (outdir / ".olp-output").is_file() or not path.is_file():
@@ -260,8 +293,25 @@ def _robot_view(outdir: Path, i: int, mount, cell, registry, plan, check, link, 
                                  f"({model.name}) has {model.dof}")
         view.trace, view.trace_source = traj, f"{source}: {trace_file}"
     elif plan is not None and any(r.robot == mount.name for r in plan.robots):
-        warnings.append(f"studio: {mount.name}: the run saved no trace or trajectory; the robot stands at home")
+        view.trace = simulated_plan(model, mount, cell, plan, solver)
+        view.trace_source = ("the plan simulated by the studio (the run saved no trace or trajectory; "
+                             "the kinematic check's simulation)")
+        warnings.append(f"studio: {mount.name}: the run saved no trace; playing the plan as the studio simulated it")
     return view
+
+
+def simulated_plan(model, mount, cell, plan, solver) -> "SampledTrajectory":
+    """The robot's program of ``plan`` simulated as the kinematic check simulates it (from
+    home, each seam as planned): the samples every 16 ms, URDF convention."""
+    from olp_core.motion.planner import TrajectoryRecorder
+    from olp_core.simulate import record_program, robot_simulator
+
+    sim = robot_simulator(model, mount, cell, plan.motion, None)
+    rp = plan.for_robot(mount.name)
+    home = sim.solver.home()
+    rec = TrajectoryRecorder(home)
+    record_program(sim, rp.program, home, rec, choices={s.seam: s for s in rp.seams} or None)
+    return rec.sampled(mount.name, model.name, sim.solver.kin)
 
 
 def check_urdf_meshes(model: "RobotModel") -> None:

@@ -132,3 +132,60 @@ def test_a_urdf_mesh_that_does_not_resolve_fails_loudly(plugins):
         1)})
     with pytest.raises(UserInputError, match="link1.stl"):
         check_urdf_meshes(broken)
+
+
+def test_decimation_keeps_the_shape_within_the_budget():
+    import trimesh
+
+    from olp_studio.state import decimated
+
+    sphere = trimesh.creation.icosphere(subdivisions=6, radius=2.0)  # 81,920 triangles
+    assert decimated(sphere, 100_000) is sphere
+    small = decimated(sphere, 5_000)
+    assert 1_000 < len(small.faces) <= 5_000
+    r = np.linalg.norm(small.vertices, axis=1)
+    assert r.max() <= 2.0 + 1e-9 and r.min() > 1.9  # the cluster centres stay on the sphere (within 5 %)
+    np.testing.assert_allclose(small.bounds, sphere.bounds, atol=0.1)
+    assert small.area == pytest.approx(sphere.area, rel=0.05)
+
+
+def test_a_run_without_a_trace_plays_the_plan_as_the_check_simulates_it(spot21_run, tmp_path):
+    """The studio's own simulation of the plan equals the kinematic check's saved trajectory, sample for sample."""
+    from olp_studio.state import StudioState
+
+    out = tmp_path / "run"
+    shutil.copytree(spot21_run, out)
+    path = out / "artifacts" / "check.json"
+    check = json.loads(path.read_text())
+    check["robots"][0]["extra"].pop("trajectory")
+    check["files"] = [f for f in check["files"] if not f.endswith("trajectory.json")]
+    path.write_text(json.dumps(check))
+    saved = json.loads((out / "check" / "R1.trajectory.json").read_text())["positions"]
+    (out / "check" / "R1.trajectory.json").unlink()
+    s = StudioState.load(out, spot21_run.parent / "spot21k.yaml")
+    r = s.robots[0]
+    assert r.trace_source.startswith("the plan simulated by the studio")
+    np.testing.assert_array_equal(r.trace.positions, np.asarray(saved, float))
+    assert any("playing the plan as the studio simulated it" in w for w in s.warnings)
+
+
+def test_manual_seams_are_grey_labelled_and_listed(spot21_run, tmp_path):
+    from olp_studio.state import MANUAL_RGB, StudioState
+
+    out = tmp_path / "run"
+    shutil.copytree(spot21_run, out)
+    summary = json.loads((out / "summary.json").read_text())
+    seams = json.loads((out / "artifacts" / "classify.json").read_text())["seams"]
+    a, b = seams[0]["id"], seams[1]["id"]
+    summary["manual_welding"] = [
+        {"seam": a, "joint": "J", "length_mm": 0.0, "x_mm": 0, "y_mm": 0, "z_mm": 0, "welding_position": "H",
+         "geometry_class": "spot", "robot": "R1", "reason": "no torch attitude reaches it", "part": "whole"},
+        {"seam": b, "joint": "J", "length_mm": 10.0, "x_mm": 0, "y_mm": 0, "z_mm": 0, "welding_position": "H",
+         "geometry_class": "spot", "robot": "R1", "reason": "the corner", "part": "end"}]
+    (out / "summary.json").write_text(json.dumps(summary))
+    s = StudioState.load(out, spot21_run.parent / "spot21k.yaml")
+    v = {x.id: x for x in s.seam_views}
+    assert v[a].manual and v[a].rgb == MANUAL_RGB and v[a].label == f"{a} manual" and v[a].order is None
+    assert v[b].manual and v[b].rgb != MANUAL_RGB and v[b].label.startswith("R1·")  # the robot welds the rest
+    assert v[b].manual_reason == "its end 10 mm: the corner"
+    assert f"manual welding: {a}: no torch attitude reaches it" in s.warnings
