@@ -177,6 +177,10 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
                 if not as_json:
                     raise
                 problems = [JobProblem(loc="(file)", line=exc.line, message=exc.message)]
+            if not problems and loaded.job.overrides:
+                from olp_core.overrides import load_overrides
+
+                load_overrides(loaded.resolve(loaded.job.overrides))  # its own file and line, exit 2
             if as_json:
                 print(json.dumps({"job": str(job), "valid": not problems,
                                   "problems": [p.model_dump() for p in problems]}, indent=2))
@@ -267,6 +271,58 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
             from olp_core.motion.io import trajectory_summary
 
             print(json.dumps(trajectory_summary(path), indent=2))
+
+    @app.command()
+    def recheck(
+        out_dir: Path = typer.Argument(..., help="The output folder of an 'olp run'."),
+        seam: str = typer.Argument(..., help="The seam id (W-12)."),
+        point: Optional[int] = typer.Option(None, "--point", min=0,
+                                            help="Weld point to edit: 0 = start (default: every point)."),
+        dx_mm: float = typer.Option(0.0, "--dx-mm", help="Move in {W} x, mm."),
+        dy_mm: float = typer.Option(0.0, "--dy-mm", help="Move in {W} y, mm."),
+        dz_mm: float = typer.Option(0.0, "--dz-mm", help="Move in {W} z, mm."),
+        work_deg: float = typer.Option(0.0, "--work-deg", help="Torch turned about the seam's forward direction, deg."),
+        travel_deg: float = typer.Option(0.0, "--travel-deg",
+                                         help="Torch tilted toward the seam's forward direction (push > 0), deg."),
+        roll_deg: float = typer.Option(0.0, "--roll-deg", help="Torch turned about its own axis, deg."),
+        note: str = typer.Option("", "--note", help="Who and why (kept with a saved edit)."),
+        save: bool = typer.Option(False, "--save", help="Merge the edit into the job's overrides file when the "
+                                                        "re-check is ok (the next 'olp run' applies it)."),
+        force: bool = typer.Option(False, "--force", help="With --save: save even when the re-check is not ok."),
+        as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    ) -> None:
+        """Re-check one seam of a run, with an operator's edit, as the verified planner checks a visit.
+
+        Exits 0 when the seam is reachable and free, 3 when not (2 on bad input)."""
+        with user_errors(session):
+            from olp_core.recheck import job_of_run, recheck_seam, save_override
+
+            values = {"dx_mm": dx_mm, "dy_mm": dy_mm, "dz_mm": dz_mm, "work_deg": work_deg,
+                      "travel_deg": travel_deg, "roll_deg": roll_deg}
+            edit = {k: v for k, v in values.items() if v}
+            if edit:
+                edit.update({"point": point} if point is not None else {})
+                edit.update({"note": note} if note else {})
+            elif point is not None or save:
+                from olp_core.errors import UserInputError
+
+                raise UserInputError("--point/--save need an edit: one of --dx-mm, --dy-mm, --dz-mm, --work-deg, "
+                                     "--travel-deg, --roll-deg")
+            result = recheck_seam(out_dir, seam, [edit] if edit else None, plugins=session.plugins)
+            saved = None
+            if save and (result.ok or force):
+                saved = save_override(job_of_run(out_dir), seam, edit)
+            if as_json:
+                print(json.dumps({**result.as_dict(), "saved": None if saved is None else str(saved)}, indent=2))
+            else:
+                for line in result.lines():
+                    print(line)
+                if saved is not None:
+                    print(f"saved into {saved}")
+                elif save:
+                    _stderr("not saved: the re-check is not ok (--force saves anyway)")
+        if not result.ok:
+            raise typer.Exit(3)
 
     _register_plugin_commands(app, session)
     return app

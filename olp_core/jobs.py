@@ -58,6 +58,9 @@ class Job(BaseModel):
     a message saying so)."""
     output: str | None = None
     """Output folder, relative to the job file; default ``out/<name>`` in the working folder."""
+    overrides: str | None = Field(None, min_length=1, description="operator edits of the classifier's seams "
+                                  "(an overrides file, relative to the job file; olp_core/overrides.py), applied "
+                                  "after classify")
     allow_issues: bool = Field(False, strict=True,
                                description="true: a run whose check or controller finds problems (collisions, "
                                            "unreachable points, a program stopped) still exits 0, for exploration; "

@@ -115,10 +115,12 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
         if start and not target.is_dir():
             raise UserInputError(f"--from {from_stage}: output folder {target} does not exist; run the whole job first")
     inputs = [loaded.path] + [loaded.resolve(b.spec.input) for b in valid.stages if b.spec.input]
+    if job.overrides:
+        inputs.append(loaded.resolve(job.overrides))
     check_output_target(target, inputs)
     run_seed = job.seed if seed is None else seed
     timings: list[StageTiming] = []
-    saved = (load_saved_artifacts(target, [(b.spec.stage, b.spec.use, stage_fingerprint(b.spec, loaded.folder))
+    saved = (load_saved_artifacts(target, [(b.spec.stage, b.spec.use, _fingerprint(b, valid))
                                            for b in valid.stages[:start]], job_name=job.name, cell=job.cell)
              if start else None)
     with staged_output(target, job_name=job.name, keep=saved) as tmp:
@@ -151,17 +153,26 @@ def run_job(loaded: LoadedJob, plugins: Plugins, *, out: Path | None = None, fro
                 if isinstance(exc, StageError):
                     raise
                 raise StageError(spec.stage, spec.use, bound.entry.plugin, exc) from exc
+            if spec.stage == "classify" and valid.overrides is not None:
+                artifact = _apply_overrides(artifact, valid, ctx)
             seconds = time.perf_counter() - t0
             setattr(state, stage_def(spec.stage).artifact, artifact)
             hook.olp_after_stage(stage=spec, ctx=ctx, state=state, artifact=artifact, seconds=seconds)
             p = ctx.output_path(ARTIFACTS, f"{spec.stage}.json")
             p.write_text(artifact.model_dump_json(indent=2) + "\n", encoding="utf-8")
-            record_stage_files(tmp, spec.stage, spec.use, stage_fingerprint(spec, loaded.folder))
+            record_stage_files(tmp, spec.stage, spec.use, _fingerprint(bound, valid))
             timings.append(StageTiming(spec.stage, spec.use, bound.entry.plugin, seconds))
         sections = report_sections(valid, state, ctx)
+        record = _overrides_record(tmp) if valid.overrides is not None else None
+        if record is not None:
+            from olp_core.overrides import overrides_section
+
+            sections.insert(0, overrides_section(record))
         manual = write_manual_list(state, ctx, job.name)
         summary = build_summary(loaded, ctx, state, timings, sections, manual=manual,
                                 allow_issues=allow_issues or job.allow_issues)
+        if record is not None:
+            summary["overrides"] = {k: record[k] for k in ("file", "sha256", "edits", "seams")}
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     summary_out = dict(summary)
     return RunResult(out_dir=target, summary=summary_out, state=state, timings=timings, warnings=ctx.warnings,
@@ -202,6 +213,39 @@ def report_sections(valid: ValidJob, state: BaseModel, ctx: StageContext) -> lis
             owners[section.key] = f"{bound.spec.stage}: {bound.spec.use} ({bound.entry.plugin})"
             out.append(section)
     return out
+
+
+def _fingerprint(bound: BoundStage, valid: ValidJob) -> str:
+    """The stage's :func:`stage_fingerprint`; the classify stage's also covers the job's
+    overrides file (its artifact holds the edited seams), so ``--from`` a later stage
+    refuses seams edited by another version of the file."""
+    fp = stage_fingerprint(bound.spec, valid.loaded.folder)
+    if bound.spec.stage == "classify" and valid.overrides is not None:
+        import hashlib
+
+        fp = hashlib.sha256(f"{fp}+overrides:{valid.overrides.sha256}".encode()).hexdigest()
+    return fp
+
+
+def _apply_overrides(seams: Any, valid: ValidJob, ctx: StageContext) -> Any:
+    """The job's operator overrides applied to the classifier's seams (a post-step of the
+    classify stage, :mod:`olp_core.overrides`); what was applied is written to the output
+    folder's ``overrides.json`` (claimed by the classify stage, so ``--from`` keeps it)."""
+    from olp_core.overrides import RECORD_FILE, apply_overrides, overrides_record
+
+    edited, applied = apply_overrides(seams, valid.overrides)
+    record = overrides_record(valid.overrides, applied, str(valid.loaded.job.overrides))
+    ctx.output_path(RECORD_FILE).write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    return edited
+
+
+def _overrides_record(out_dir: Path) -> dict[str, Any] | None:
+    from olp_core.overrides import RECORD_FILE
+
+    try:
+        return json.loads((out_dir / RECORD_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
 
 
 def _previous_timings(out_dir: Path) -> dict[str, float]:

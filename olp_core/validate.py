@@ -31,6 +31,8 @@ class BoundStage:
 class ValidJob:
     loaded: LoadedJob
     stages: list[BoundStage]
+    overrides: Any = None
+    """The job's :class:`~olp_core.overrides.Overrides` (its ``overrides:`` file), or None."""
 
 
 def _problem(loaded: LoadedJob, loc: tuple, message: str) -> JobProblem:
@@ -87,7 +89,15 @@ def validate_job(loaded: LoadedJob, plugins: Plugins) -> ValidJob:
     problems, bound = job_problems(loaded, plugins)
     if problems:
         raise JobValidationError(loaded.path, problems)
-    return ValidJob(loaded, bound)
+    overrides = None
+    if loaded.job.overrides:
+        from olp_core.overrides import load_overrides
+
+        if "classify" not in [b.spec.stage for b in bound]:
+            raise JobValidationError(loaded.path, [_problem(loaded, ("overrides",), "an overrides file edits the "
+                                                            "classifier's seams: expected a 'classify' stage")])
+        overrides = load_overrides(loaded.resolve(loaded.job.overrides))
+    return ValidJob(loaded, bound, overrides)
 
 
 def _not_an_input_file(p: "Path") -> str:

@@ -108,6 +108,38 @@ class TorchVariant:
         return ", ".join(parts) if parts else "nominal"
 
 
+_DESCRIBED = {
+    "roll": ("roll_deg", r"roll ([+-]\d+(?:\.\d+)?)°"),
+    "work": ("work_deg", r"work ([+-]\d+(?:\.\d+)?)°"),
+    "ease": ("ease_deg", r"travel eased (\d+(?:\.\d+)?)°"),
+    "travel": ("travel_deg", r"travel ([+-]\d+(?:\.\d+)?)°"),
+    "lift": ("lift_mm", r"via \+(\d+(?:\.\d+)?) mm"),
+    "start": ("trim_start_mm", r"start (\d+(?:\.\d+)?) mm left"),
+    "end": ("trim_end_mm", r"end (\d+(?:\.\d+)?) mm left"),
+}
+
+
+def variant_from_description(text: str) -> TorchVariant:
+    """The :class:`TorchVariant` whose :meth:`~TorchVariant.describe` is ``text`` (what the
+    plan's ``SeamPlan.attitude`` holds): ``nominal`` → the nominal attitude.
+
+    :raises ValueError: ``text`` is not such a description."""
+    import re
+
+    if text == "nominal":
+        return TorchVariant()
+    values: dict[str, float] = {}
+    for part in text.split(", "):
+        for field_, pattern in _DESCRIBED.values():
+            m = re.fullmatch(pattern, part)
+            if m:
+                values[field_] = float(m.group(1))
+                break
+        else:
+            raise ValueError(f"not a torch attitude: {part!r} (in {text!r})")
+    return TorchVariant(**values)
+
+
 def _steps(limit: float, step: float) -> list[float]:
     """0, ±step, ±2·step, … within ±limit (and ±limit itself)."""
     if limit <= 0 or step <= 0:
@@ -199,6 +231,22 @@ def _turned_matrix(r: np.ndarray, d_fwd: np.ndarray | None, v: "TorchVariant", r
             r = _rot(u, eased + v.travel_deg - now) @ r
             r = _rot(d_fwd, v.work_deg) @ r
     return r @ _rz(v.roll_deg)
+
+
+def turned_tool_frame(r: np.ndarray, d_fwd: np.ndarray | None, v: "TorchVariant", reversed_: bool = False
+                      ) -> np.ndarray:
+    """The tool frame ``r`` (3×3, z the torch axis toward the seam) turned by ``v`` about the
+    TCP, exactly as :func:`seam_with_variant` turns each teaching point: the travel angle
+    about ``z × d`` (toward the travel ``d``, push > 0; ``d`` = ``d_fwd``, or ``-d_fwd`` for
+    a ``reversed_`` visit), then the work angle about ``d_fwd`` (right-handed), then the roll
+    about the new torch axis. ``d_fwd`` None (or along the torch): only the roll."""
+    return _turned_matrix(np.asarray(r, float), d_fwd, v, reversed_)
+
+
+def forward_directions(points: list[TeachingPoint]) -> list[np.ndarray | None]:
+    """The seam's forward travel direction (unit) at each teaching point: toward the next
+    point, at the last from the one before; None where the points coincide."""
+    return _forward_directions(points)
 
 
 def travel_leans_deg(seam: Seam) -> list[float]:
