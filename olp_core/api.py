@@ -58,6 +58,9 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.motion.profiles",
     "olp_core.motion.trajectory",
     "olp_core.simulate",
+    # operator edits (docs/overrides.md): the studio edits a seam, re-checks it, saves the edit
+    "olp_core.overrides",  # SeamEdit, load_overrides, edited_seam, save_override: the overrides file
+    "olp_core.recheck",  # recheck_seam, load_run, SeamRecheck: one seam re-verified as the planner does
     # sequencing helpers
     "olp_core.sequencing.costs",
     "olp_core.sequencing.zones",
