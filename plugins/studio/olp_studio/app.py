@@ -197,6 +197,8 @@ class StudioApp:
             self.point_panel = gui.add_markdown("Click a teaching point (the small axes on the seams).")
         with tabs.add_tab("Jog"):
             self._jog_gui()
+        with tabs.add_tab("Edit"):
+            self._edit_gui()
         with tabs.add_tab("GA"):
             self._ga_gui()
         with tabs.add_tab("Messages"):
@@ -237,6 +239,84 @@ class StudioApp:
         self.gizmo_on.on_update(lambda _: self._place_gizmo())
         self.gizmo = None
         self._update_jog_readout(self.joggers[names[0]].set_joint(0, self.joggers[names[0]].q[0]))
+
+    def _edit_gui(self) -> None:
+        from olp_studio.edit import SeamEditor
+
+        gui = self.server.gui
+        self.editor = SeamEditor(self.state)
+        self.edit_target = gui.add_markdown("Select a teaching point (click it) to edit it.")
+        limits = {"mm": 500.0, "deg": 90.0}
+        self.edit_inputs = {}
+        for field, label in (("dx_mm", "dx (mm)"), ("dy_mm", "dy (mm)"), ("dz_mm", "dz (mm)"),
+                             ("work_deg", "work (deg)"), ("travel_deg", "travel (deg)"), ("roll_deg", "roll (deg)")):
+            lim = 180.0 if field == "roll_deg" else limits[field.rsplit("_", 1)[1]]
+            self.edit_inputs[field] = gui.add_number(label, 0.0, min=-lim, max=lim, step=0.1)
+        self.edit_whole = gui.add_checkbox("every weld point of the seam", False)
+        self.edit_note = gui.add_text("note", "")
+        preview, recheck = gui.add_button("Preview"), gui.add_button("Re-check seam")
+        self.edit_force = gui.add_checkbox("save even if not ok", False)
+        save = gui.add_button("Save to overrides")
+        self.edit_result = gui.add_markdown("")
+        preview.on_click(lambda _: self.edit_preview())
+        recheck.on_click(lambda _: self.edit_recheck())
+        save.on_click(lambda _: self.edit_save())
+        self.preview_node = None
+
+    def current_edit(self) -> dict:
+        """The edit the Edit tab describes, of the selected teaching point."""
+        from olp_core.errors import UserInputError
+
+        from olp_studio.edit import seam_edit
+
+        if self.selected_point is None:
+            raise UserInputError("select a teaching point first (click it)")
+        values = {k: float(h.value) for k, h in self.edit_inputs.items()}
+        return seam_edit(self.selected_point, values, whole_seam=bool(self.edit_whole.value),
+                         note=str(self.edit_note.value).strip())
+
+    def _edit_error(self, exc: Exception) -> None:
+        self.edit_result.content = f"**not done**: {exc}"
+
+    def edit_preview(self) -> None:
+        """Draw the edited seam's points (orange) beside the run's."""
+        from olp_core.errors import OlpError
+        from olp_core.simulate import pose_of_point
+
+        try:
+            seam = self.editor.preview(self.current_edit())
+        except OlpError as exc:
+            return self._edit_error(exc)
+        poses = np.array([pose_of_point(tp) for tp in [seam.approach, *seam.points, seam.retreat]])
+        if self.preview_node is not None:
+            self.preview_node.remove()
+        self.preview_node = self.server.scene.add_batched_axes(
+            "/edit/preview", np.array([_wxyz(t) for t in poses]), poses[:, :3, 3] / 1000.0,
+            axes_length=POINT_AXES_M * 1.5, axes_radius=POINT_AXES_M / 8.0)
+        self.edit_result.content = "**preview**: the edited points are drawn larger; re-check before saving"
+
+    def edit_recheck(self) -> None:
+        """Re-verify the selected point's seam with the edit (takes a second or more)."""
+        from olp_core.errors import OlpError
+
+        try:
+            edit = self.current_edit()
+            self.edit_result.content = f"re-checking {edit['seam']} …"
+            r = self.editor.recheck(edit)
+        except OlpError as exc:
+            return self._edit_error(exc)
+        self.edit_result.content = (f"**re-check**: {'ok' if r.ok else 'NOT ok'} ({r.seconds:.2f} s)\n\n"
+                                    + "\n\n".join(line.strip() for line in r.lines))
+
+    def edit_save(self) -> None:
+        """Merge the edit into the job's overrides file (after an ok re-check, or forced)."""
+        from olp_core.errors import OlpError
+
+        try:
+            path = self.editor.save(self.current_edit(), force=bool(self.edit_force.value))
+        except OlpError as exc:
+            return self._edit_error(exc)
+        self.edit_result.content = f"**saved** to {path}: the next `olp run` of the job applies it"
 
     def _ga_gui(self) -> None:
         gui, st = self.server.gui, self.state
@@ -341,6 +421,9 @@ class StudioApp:
         p = self.points[i]
         self.selected_point = p
         self.point_panel.content = panel.point_markdown(p)
+        what = (f"weld point {p.index} of {p.seam}" if p.index is not None
+                else f"{p.name} of {p.seam} (follows its {'start' if p.name == 'approach' else 'end'})")
+        self.edit_target.content = f"**editing**: {p.key} ({what})"
         return p
 
     # ------------------------------------------------------------------ jog

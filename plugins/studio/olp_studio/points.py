@@ -34,6 +34,8 @@ class TeachPoint:
     geometry_class: str
     torch_case: int | None
     robot: str | None
+    index: int | None = None
+    """The weld point's index in the seam's forward order (0 = start), None for approach/retreat."""
     reachable: bool | None = None
     reach_text: str = "not checked"
     collisions: list[str] = field(default_factory=list)
@@ -81,9 +83,9 @@ def teaching_points(state: "StudioState", *, solve: bool = True) -> list[TeachPo
         v = views.get(seam.id)
         robot = v.robot if v is not None else None
         pts = []
-        for tp, name in zip(tps, names):
+        for k, (tp, name) in enumerate(zip(tps, names)):
             p = TeachPoint(seam.id, name, tp.role, tuple(tp.position), tuple(tp.rpy_deg), seam.geometry_class.value,
-                           seam.torch_case, robot)
+                           seam.torch_case, robot, k - 1 if 0 < k < len(tps) - 1 else None)
             if seam.id in skipped:
                 p.reachable, p.reach_text = False, f"left out of the program: {skipped[seam.id]}"
             elif (seam.id, name) in unreach:

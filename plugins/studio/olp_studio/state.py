@@ -112,6 +112,7 @@ class StudioState:
     convergence: dict[str, list[float]] | None = None
     convergence_unit: str = ""
     convergence_png: Path | None = None
+    job_file: Path | None = None
 
     # ------------------------------------------------------------------ derived
     @property
@@ -183,7 +184,8 @@ class StudioState:
                                  [r.name for r in robots])
         state = cls(outdir=outdir, job=summary.get("job", loaded.job.name), cell=cell, block=arts["read"],
                     seams=arts["classify"], sequence=arts["sequence"], plan=arts["plan"], check=arts["check"],
-                    link=arts["link"], robots=robots, seam_views=seam_views, summary=summary, warnings=warnings)
+                    link=arts["link"], robots=robots, seam_views=seam_views, summary=summary, warnings=warnings,
+                    job_file=job_path)
         _convergence(state, outdir)
         for s in seam_views:
             if s.manual:

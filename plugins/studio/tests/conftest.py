@@ -57,3 +57,25 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def web_run(tmp_path_factory, plugins) -> Path:
+    """The core's web-fillet fixture (tests/fixtures/web_fillet: a 12 mm web on a base plate,
+    W-1 and W-2 welded by a FANUC M-6iB, verified plan, kinematic check) with an overrides
+    file named in the job, run once: the output folder (its job beside it, ``web.yaml``)."""
+    import shutil
+
+    from olp_core.jobs import load_job
+    from olp_core.runner import run_job
+
+    folder = tmp_path_factory.mktemp("web")
+    for f in (ROOT / "tests" / "fixtures" / "web_fillet").iterdir():
+        shutil.copy(f, folder / f.name)
+    job = folder / "web.yaml"
+    job.write_text(job.read_text(encoding="utf-8").replace("seed: 1\n", "seed: 1\noverrides: web.overrides.yaml\n"),
+                   encoding="utf-8")
+    (folder / "web.overrides.yaml").write_text("edits: []\n", encoding="utf-8")
+    out = folder / "out"
+    assert run_job(load_job(job), plugins, out=out).exit_code == 0
+    return out
