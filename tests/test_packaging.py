@@ -15,8 +15,9 @@ import olp_core
 from olp_core.cli import build_app
 
 ROOT = Path(__file__).resolve().parents[1]
-PLUGINS = {"tribon": "olp_tribon", "dsme_controller": "olp_dsme_controller", "ga": "olp_ga", "fanuc": "olp_fanuc"}
-DISTRIBUTIONS = {"olp-core", "olp-tribon", "olp-dsme-controller", "olp-ga", "olp-fanuc"}
+PLUGINS = {"tribon": "olp_tribon", "dsme_controller": "olp_dsme_controller", "ga": "olp_ga", "fanuc": "olp_fanuc",
+           "studio": "olp_studio"}
+DISTRIBUTIONS = {"olp-core", "olp-tribon", "olp-dsme-controller", "olp-ga", "olp-fanuc", "olp-studio"}
 
 
 def _pyproject(folder: Path) -> dict:

@@ -97,7 +97,7 @@ def _serve(target: str, job: Path | None, host: str, port: int) -> None:
         while True:
             time.sleep(3600)
     except KeyboardInterrupt:
-        pass
+        typer.echo("stopped", err=True)
     finally:
         app.stop()
 
