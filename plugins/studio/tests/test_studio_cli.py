@@ -66,3 +66,20 @@ def test_serves_on_localhost_prints_the_url_and_stops_on_ctrl_c(spot21_run, free
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_a_job_target_uses_its_output_folder_and_runs_it_only_when_there_is_none(web_run, tmp_path, monkeypatch):
+    import shutil
+
+    from olp_studio.commands import resolve_target
+
+    folder = tmp_path / "web"
+    shutil.copytree(web_run.parent, folder, ignore=shutil.ignore_patterns("out"))
+    monkeypatch.chdir(tmp_path)
+    job = folder / "web.yaml"
+    out, job_file = resolve_target(str(job), None)  # no out/web yet: the job is run first
+    assert out.resolve() == (tmp_path / "out" / "web").resolve()  # out/<job name> in the working folder
+    assert job_file == job and (out / "summary.json").is_file()
+    stamp = (out / "summary.json").stat().st_mtime_ns
+    out2, _ = resolve_target(str(job), None)  # now there is one: shown as it is
+    assert out2 == out and (out / "summary.json").stat().st_mtime_ns == stamp
