@@ -97,6 +97,10 @@ def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple
     lo, hi = _bounds_m(state, mesh)
     span = float(max(hi[0] - lo[0], hi[1] - lo[1], 2.0))
     centre = (lo + hi) / 2.0
+    height = float(max(hi[2], 1.0))
+    server.initial_camera.look_at = (float(centre[0]), float(centre[1]), float(centre[2]))
+    server.initial_camera.position = (float(centre[0]) + 0.55 * span, float(centre[1]) - 0.75 * span,
+                                      float(centre[2]) + 0.45 * span + 0.5 * height)
     server.scene.add_grid("/floor", width=span * 1.6, height=span * 1.6, cell_size=0.5, section_size=1.0,
                           position=(float(centre[0]), float(centre[1]), 0.0))
     if mesh is not None:
