@@ -13,6 +13,7 @@ from __future__ import annotations
 import io
 import threading
 import time
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -88,10 +89,19 @@ class RobotNode:
         self.tcp.wxyz, self.tcp.position = _wxyz(t), t[:3, 3] / 1000.0
 
 
-def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple[dict[str, RobotNode], Any]:
+@dataclass
+class SceneNodes:
+    """What :func:`build_scene` made: the robots, the teaching points' handle (None without
+    points) and the seam labels."""
+
+    robots: dict[str, RobotNode]
+    points: Any
+    labels: list[Any]
+
+
+def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> SceneNodes:
     """The 3D scene (shared by the live studio and the HTML replay): floor grid, block, seams
-    with their order labels, teaching points as clickable axes, robots. Returns the robots'
-    nodes and the teaching points' handle (None without points)."""
+    with their order labels, teaching points as clickable axes, robots."""
     server.scene.set_up_direction("+z")
     mesh = state.block_mesh_m()
     lo, hi = _bounds_m(state, mesh)
@@ -106,7 +116,7 @@ def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple
     if mesh is not None:
         mesh.visual.face_colors = np.tile(np.array([158, 168, 184, 255], np.uint8), (len(mesh.faces), 1))
         server.scene.add_mesh_trimesh("/block", mesh)
-    segs, cols = [], []
+    segs, cols, labels = [], [], []
     for s in state.seam_views:
         p = s.path_mm / 1000.0
         if len(p) >= 2:
@@ -114,8 +124,8 @@ def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple
             cols.extend([[_rgb255(s.rgb)] * 2] * (len(p) - 1))
         if len(p):
             mid = p[len(p) // 2]
-            server.scene.add_label(f"/seams/labels/{_node(s.id)}", s.label, position=tuple(mid + [0, 0, 0.03]),
-                                   font_screen_scale=0.7)
+            labels.append(server.scene.add_label(f"/seams/labels/{_node(s.id)}", s.label,
+                                                 position=tuple(mid + [0, 0, 0.03]), font_screen_scale=0.6))
     if segs:
         server.scene.add_line_segments("/seams/lines", np.asarray(segs, np.float32), np.asarray(cols, np.uint8),
                                        thickness=6.0, thickness_units="screen")
@@ -130,7 +140,7 @@ def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple
         poses = np.array([pose_of_point(_P(p)) for p in points])
         handle = server.scene.add_batched_axes("/points", np.array([_wxyz(t) for t in poses]), poses[:, :3, 3] / 1000.0,
                                       axes_length=POINT_AXES_M, axes_radius=POINT_AXES_M / 12.0)
-    return {r.name: RobotNode(server, r) for r in state.robots}, handle
+    return SceneNodes({r.name: RobotNode(server, r) for r in state.robots}, handle, labels)
 
 
 def _bounds_m(state: "StudioState", mesh) -> tuple[np.ndarray, np.ndarray]:
@@ -158,7 +168,8 @@ class StudioApp:
         self.lock = threading.RLock()
         self._syncing = False
         self._stop = threading.Event()
-        self.nodes, self.points_handle = build_scene(self.server, state, self.points)
+        self.scene_nodes = build_scene(self.server, state, self.points)
+        self.nodes, self.points_handle = self.scene_nodes.robots, self.scene_nodes.points
         self.joggers = {r.name: Jogger(r.solver, r.controller_at(0), state.world_object_mm) for r in state.robots}
         self.selected_point: TeachPoint | None = None
         self.frames_shown = 0
@@ -190,10 +201,12 @@ class StudioApp:
             back, fwd = gui.add_button("step back"), gui.add_button("step forward")
             self.speed = gui.add_dropdown("speed", tuple(f"{s:g}x" for s in SPEEDS), initial_value="1x")
             self.readout = gui.add_markdown(self._readout_text())
+            self.labels_on = gui.add_checkbox("seam labels", True)
             sources = "\n\n".join(f"**{r.name}**: {r.trace_source}" for r in st.robots)
             gui.add_markdown(sources)
         self.time_slider.on_update(lambda _: self._on_time())
         self.play_button.on_click(lambda _: self._on_play())
+        self.labels_on.on_update(lambda _: self._show_labels(bool(self.labels_on.value)))
         back.on_click(lambda _: self._step(-1))
         fwd.on_click(lambda _: self._step(1))
         self.speed.on_update(lambda _: self.clock.set_speed(float(self.speed.value.rstrip("x"))))
@@ -374,6 +387,10 @@ class StudioApp:
         if not playing:
             self.show_sample(self.clock.index)
 
+    def _show_labels(self, on: bool) -> None:
+        for h in self.scene_nodes.labels:
+            h.visible = on
+
     def _step(self, n: int) -> None:
         with self.lock:
             k = self.clock.step(n)
@@ -535,7 +552,7 @@ def export_html(state: "StudioState", *, max_frames: int = 2000, host: str = "12
     server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
         points = teaching_points(state, solve=False)
-        nodes, _ = build_scene(server, state, points)
+        nodes = build_scene(server, state, points).robots
         stride = max(1, -(-state.samples // max_frames))
         frames = list(range(0, state.samples, stride)) or [0]
         if frames[-1] != max(state.samples - 1, 0):
