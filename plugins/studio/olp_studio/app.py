@@ -406,12 +406,13 @@ class StudioApp:
             self._syncing = False
 
     def _play_loop(self) -> None:
-        """Advance the clock every 16 ms of wall time while playing and show the sample it
-        reaches (a slow frame skips samples: playback keeps true time). When playback stops,
+        """Advance the clock every 16 ms of wall time (the wait shortened by the time the last
+        frame took) while playing and show the sample it reaches (a slow frame skips samples:
+        playback keeps true time). When playback stops,
         the last sample is shown in full (TCP frames, sliders, joggers)."""
         last = time.perf_counter()
         shown = -1
-        while not self._stop.wait(self.clock.dt_s):
+        while not self._stop.wait(max(0.0, self.clock.dt_s - (time.perf_counter() - last))):
             now = time.perf_counter()
             with self.lock:
                 was = self.clock.playing
