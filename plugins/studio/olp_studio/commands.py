@@ -92,8 +92,8 @@ def _serve(target: str, job: Path | None, host: str, port: int) -> None:
     outdir, job_file = resolve_target(target, job)
     state = StudioState.load(outdir, job_file)
     app = StudioApp(state, host=host, port=port)
-    typer.echo(f"olp studio: {state.job} ({outdir}) on {app.url} (Ctrl-C stops it)")
     try:
+        typer.echo(f"olp studio: {state.job} ({outdir}) on {app.url} (Ctrl-C stops it)")
         while True:
             time.sleep(3600)
     except KeyboardInterrupt:
