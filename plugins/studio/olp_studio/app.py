@@ -211,7 +211,9 @@ class StudioApp:
         fwd.on_click(lambda _: self._step(1))
         self.speed.on_update(lambda _: self.clock.set_speed(float(self.speed.value.rstrip("x"))))
         with tabs.add_tab("Teaching point"):
+            pose_here = gui.add_button("pose the robot at this point")
             self.point_panel = gui.add_markdown("Click a teaching point (the small axes on the seams).")
+        pose_here.on_click(lambda _: self.pose_at_point())
         with tabs.add_tab("Jog"):
             self._jog_gui()
         with tabs.add_tab("Edit"):
@@ -447,6 +449,19 @@ class StudioApp:
                 else f"{p.name} of {p.seam} (follows its {'start' if p.name == 'approach' else 'end'})")
         self.edit_target.content = f"**editing**: {p.key} ({what})"
         return p
+
+    def pose_at_point(self) -> bool:
+        """Put the selected point's robot at the point's joint values (pauses playback; the
+        jog continues from there). False when no point is selected or it has no IK solution."""
+        p = self.selected_point
+        if p is None or p.joints is None or p.robot not in self.joggers:
+            return False
+        with self.lock:
+            jg = self.joggers[p.robot]
+            jg.q = np.asarray(p.joints, float).copy()
+            self.jog_robot.value = p.robot
+            self._after_jog(p.robot, jg.set_joint(0, jg.q[0]))
+        return True
 
     # ------------------------------------------------------------------ jog
     def _robot(self) -> str:

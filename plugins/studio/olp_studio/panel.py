@@ -14,6 +14,10 @@ if TYPE_CHECKING:
     from olp_studio.points import TeachPoint
 
 
+MAX_COLLISIONS_SHOWN = 6
+"""A point's panel lists at most this many of its seam's contacts (fr65's worst seam has 33)."""
+
+
 def _num(v: float, digits: int = 1) -> str:
     s = f"{v:.{digits}f}"
     return "0." + "0" * digits if s in ("-0." + "0" * digits,) else s
@@ -37,7 +41,13 @@ def point_lines(p: "TeachPoint") -> list[tuple[str, str]]:
                                          for n, v, u in zip(p.joint_names, np.asarray(p.joints), p.joint_units))))
     rows.append(("joints from", p.joints_text or "not solved"))
     rows.append(("reachable", {True: "yes", False: "no", None: "not checked"}[p.reachable] + f" — {p.reach_text}"))
-    rows.append(("collision", "; ".join(p.collisions) if p.collisions else "none found by the check"))
+    if p.collisions:
+        shown = p.collisions[:MAX_COLLISIONS_SHOWN]
+        more = len(p.collisions) - len(shown)
+        rows.append(("collision", "; ".join(shown) + (f"; … and {more} more on this seam (artifacts/check.json)"
+                                                     if more else "")))
+    else:
+        rows.append(("collision", "none found by the check"))
     return rows
 
 

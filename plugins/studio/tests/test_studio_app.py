@@ -39,6 +39,15 @@ def test_clicking_a_point_fills_the_panel(app):
     assert "**reachable**: yes" in app.point_panel.content
 
 
+def test_pose_the_robot_at_a_point_puts_its_tcp_there(app):
+    assert app.pose_at_point() is False  # nothing selected
+    i = next(i for i, p in enumerate(app.points) if p.name == "start")
+    p = app.select_point(i)
+    assert app.pose_at_point() is True
+    np.testing.assert_allclose(app.joggers["R1"].tcp_world()[:3, 3], p.position_mm, atol=1e-6)
+    assert not app.clock.playing
+
+
 def test_scrub_shows_the_sample_and_the_joggers_start_there(app):
     r = app.state.robots[0]
     app.time_slider.value = 1.008  # the slider's callback runs on viser's thread pool

@@ -76,6 +76,18 @@ def test_the_point_panel(spot21_state):
     assert point_markdown(p).count("**") == 2 * len(rows)
 
 
+def test_the_panel_lists_at_most_six_contacts(spot21_state):
+    from dataclasses import replace
+
+    from olp_studio.panel import point_lines
+    from olp_studio.points import teaching_points
+
+    p = replace(teaching_points(spot21_state)[0], collisions=[f"weld: clearance: c{i}" for i in range(9)])
+    text = dict(point_lines(p))["collision"]
+    assert text.startswith("weld: clearance: c0; ") and "c5" in text and "c6" not in text
+    assert text.endswith("… and 3 more on this seam (artifacts/check.json)")
+
+
 def test_messages_window_numbers_and_limits():
     from olp_studio.panel import messages_markdown
 
