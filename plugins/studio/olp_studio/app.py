@@ -28,8 +28,8 @@ if TYPE_CHECKING:
 
 POINT_AXES_M = 0.06
 """Length of a teaching point's axes in the scene, m."""
-JOG_STEPS = (0.1, 1.0, 5.0, 10.0)
-"""The jog steps offered, deg or mm per press (a held button repeats at 10 Hz)."""
+JOG_STEPS = (0.1, 1.0, 5.0, 10.0, 50.0, 100.0)
+"""The jog steps offered, deg or mm per press (a held button repeats at 10 Hz; 100 mm for a gantry)."""
 
 
 def _rgb255(rgb) -> tuple[int, int, int]:
@@ -254,7 +254,7 @@ class StudioApp:
                     b = gui.add_button(f"{axis}{'-' if sign < 0 else '+'}")
                     b.on_hold(lambda _e, kk=k, sg=sign: self._cartesian_jog(kk, sg), callback_hz=10.0)
         self.jog_robot.on_update(lambda _: self._on_jog_robot())
-        self.jog_frame.on_update(lambda _: self._place_gizmo())
+        self.jog_frame.on_update(lambda _: self._on_jog_frame())
         self.gizmo_on.on_update(lambda _: self._place_gizmo())
         self.gizmo = None
         self._update_jog_readout(self.joggers[names[0]].set_joint(0, self.joggers[names[0]].q[0]))
@@ -470,6 +470,13 @@ class StudioApp:
     def _on_jog_robot(self) -> None:
         for name, folder in self.jog_folders.items():
             folder.visible = name == self._robot()
+        self._on_jog_frame()
+
+    def _on_jog_frame(self) -> None:
+        """The readout in the new frame (or of the new robot), the gizmo's axes turned to it."""
+        with self.lock:
+            jg = self.joggers[self._robot()]
+            self._update_jog_readout(jg.set_joint(0, jg.q[0]))
         self._place_gizmo()
 
     def _sync_sliders(self) -> None:
