@@ -359,7 +359,9 @@ class StudioApp:
     # ------------------------------------------------------------------ playback
     def _readout_text(self) -> str:
         cycles = ", ".join(f"{r.name} {r.cycle_time_s:.2f} s" for r in self.state.robots if r.cycle_time_s is not None)
-        return f"**time**: {self.clock.readout()}\n\n**cycle time**: {cycles or 'not known'}"
+        k = self.clock.index
+        doing = ", ".join(f"{r.name} {r.activity_at(k)}" for r in self.state.robots)
+        return f"**time**: {self.clock.readout()}\n\n**now**: {doing}\n\n**cycle time**: {cycles or 'not known'}"
 
     def show_sample(self, k: int, *, full: bool = True) -> None:
         """Every robot at trace sample ``k``. ``full``: also the TCP frames, the joint sliders

@@ -76,6 +76,8 @@ class RobotView:
     trace_source: str = "home"
     cycle_time_s: float | None = None
     rgb: tuple[float, float, float] = ROBOT_RGB[0]
+    _seam_names: list[str] = field(default_factory=list, repr=False)
+    _seam_index: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def samples(self) -> int:
@@ -86,6 +88,23 @@ class RobotView:
         if self.trace is None or not len(self.trace.positions):
             return self.solver.kin.to_urdf(self.solver.home())
         return np.asarray(self.trace.positions[min(max(k, 0), len(self.trace.positions) - 1)], float)
+
+    def activity_at(self, k: int) -> str:
+        """What the robot does at sample ``k``: ``welding W-12``, ``at W-12`` (a seam's
+        motion with the arc off), ``travel``; ``welding``/``arc off`` for a trace whose lines
+        name no seams (a controller's); ``home`` without a trace."""
+        if self.trace is None or not len(self.trace.positions):
+            return "home"
+        k = min(max(k, 0), len(self.trace.positions) - 1)
+        arc = bool(self.trace.arc_on[k])
+        if not self.trace.segments:
+            return "welding" if arc else "arc off"
+        if self._seam_index is None:
+            self._seam_names, self._seam_index = self.trace.seam_labels()
+        i = int(self._seam_index[k]) if len(self._seam_index) else -1
+        if i < 0:
+            return "travel"
+        return f"{'welding' if arc else 'at'} {self._seam_names[i]}"
 
     def controller_at(self, k: int) -> np.ndarray:
         """Controller joint values (deg/mm) at sample ``k``."""

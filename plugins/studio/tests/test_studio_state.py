@@ -201,3 +201,15 @@ def test_manual_seams_are_grey_labelled_and_listed(spot21_run, tmp_path):
     assert v[b].manual and v[b].rgb != MANUAL_RGB and v[b].label.startswith("R1·")  # the robot welds the rest
     assert v[b].manual_reason == "its end 10 mm: the corner"
     assert f"manual welding: {a}: no torch attitude reaches it" in s.warnings
+
+
+def test_activity_names_the_seam_of_each_sample(spot21_state, web_run):
+    from olp_studio.state import StudioState
+
+    r = spot21_state.robots[0]
+    seams = {v.id for v in spot21_state.seam_views}
+    acts = {r.activity_at(k) for k in range(r.samples)}
+    assert "travel" in acts and acts - {"travel"} == {f"at {s}" for s in seams}  # spots: no arc, every seam visited
+    w = StudioState.load(web_run, web_run.parent / "web.yaml").robots[0]
+    on = [k for k in range(w.samples) if w.trace.arc_on[k]]
+    assert on and {w.activity_at(k) for k in on} == {"welding W-1", "welding W-2"}
