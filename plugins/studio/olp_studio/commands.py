@@ -91,6 +91,9 @@ def _serve(target: str, job: Path | None, host: str, port: int) -> None:
 
     outdir, job_file = resolve_target(target, job)
     state = StudioState.load(outdir, job_file)
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        typer.echo(f"warning: --host {host}: the studio (jog, edits saved into the job's overrides) is open to "
+                   "every machine that reaches this address; there is no login", err=True)
     app = StudioApp(state, host=host, port=port)
     try:
         typer.echo(f"olp studio: {state.job} ({outdir}) on {app.url} (Ctrl-C stops it)")
