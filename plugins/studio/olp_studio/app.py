@@ -212,8 +212,10 @@ class StudioApp:
         self.speed.on_update(lambda _: self.clock.set_speed(float(self.speed.value.rstrip("x"))))
         with tabs.add_tab("Teaching point"):
             pose_here = gui.add_button("pose the robot at this point")
+            go_seam = gui.add_button("go to this seam in the trace")
             self.point_panel = gui.add_markdown("Click a teaching point (the small axes on the seams).")
         pose_here.on_click(lambda _: self.pose_at_point())
+        go_seam.on_click(lambda _: self.go_to_seam())
         with tabs.add_tab("Jog"):
             self._jog_gui()
         with tabs.add_tab("Edit"):
@@ -464,6 +466,25 @@ class StudioApp:
             self.jog_robot.value = p.robot
             self._after_jog(p.robot, jg.set_joint(0, jg.q[0]))
         return True
+
+    def go_to_seam(self) -> int | None:
+        """Scrub playback to the first sample of the selected point's seam (paused); the
+        sample, or None when the trace names no seams (a controller's trace)."""
+        p = self.selected_point
+        if p is None or p.robot is None:
+            return None
+        k = self.state.robot(p.robot).first_sample_of(p.seam)
+        if k is None:
+            self.point_panel.content = (panel.point_markdown(p) + "\n\n*the trace played names no seams "
+                                        "(a controller's trace): scrub by time*")
+            return None
+        with self.lock:
+            self.clock.pause()
+            self.play_button.label = "Play"
+            self.clock.seek_index(k)
+            self._set_time_slider()
+        self.show_sample(k)
+        return k
 
     # ------------------------------------------------------------------ jog
     def _robot(self) -> str:

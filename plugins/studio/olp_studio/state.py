@@ -106,6 +106,18 @@ class RobotView:
             return "travel"
         return f"{'welding' if arc else 'at'} {self._seam_names[i]}"
 
+    def first_sample_of(self, seam: str) -> int | None:
+        """The first sample of the trace on ``seam``'s motion; None when the trace does not
+        say (a controller's trace names no seams) or never visits it."""
+        if self.trace is None or not self.trace.segments:
+            return None
+        if self._seam_index is None:
+            self._seam_names, self._seam_index = self.trace.seam_labels()
+        if seam not in self._seam_names:
+            return None
+        hits = np.flatnonzero(self._seam_index == self._seam_names.index(seam))
+        return int(hits[0]) if len(hits) else None
+
     def controller_at(self, k: int) -> np.ndarray:
         """Controller joint values (deg/mm) at sample ``k``."""
         return self.solver.kin.to_controller(self.urdf_deg_at(k))

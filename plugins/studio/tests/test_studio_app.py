@@ -48,6 +48,17 @@ def test_pose_the_robot_at_a_point_puts_its_tcp_there(app):
     assert not app.clock.playing
 
 
+def test_go_to_the_seam_of_a_point_scrubs_to_its_first_sample(app):
+    assert app.go_to_seam() is None
+    i = next(i for i, p in enumerate(app.points) if p.name == "start")
+    p = app.select_point(i)
+    k = app.go_to_seam()
+    r = app.state.robots[0]
+    assert k is not None and r.activity_at(k) == f"at {p.seam}" and r.activity_at(k - 1) != f"at {p.seam}"
+    assert app.clock.index == k and not app.clock.playing
+    np.testing.assert_allclose(app.joggers["R1"].q, r.controller_at(k))
+
+
 def test_scrub_shows_the_sample_and_the_joggers_start_there(app):
     r = app.state.robots[0]
     app.time_slider.value = 1.008  # the slider's callback runs on viser's thread pool
