@@ -44,6 +44,8 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.floor.merge",  # floor_block, member_id
     "olp_core.floor.place",  # placed_floor: markers, merge, layout check
     "olp_core.floor.report",  # floor_sections
+    "olp_core.runner",  # run_job, default_output: a command that runs a job it was given (olp studio JOB)
+    "olp_core.artifacts",  # load_artifact, artifact_path, artifact_model: reading a finished run (olp studio)
     # geometry
     "olp_core.geometry.arcs",
     "olp_core.geometry.raycast",
@@ -67,6 +69,9 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.simulate",
     # the work floor
     "olp_core.floor.markers",  # design markers, marker observation files, calibration (eqs. 11–13)
+    # operator edits (docs/overrides.md): the studio edits a seam, re-checks it, saves the edit
+    "olp_core.overrides",  # SeamEdit, load_overrides, edited_seam, save_override: the overrides file
+    "olp_core.recheck",  # recheck_seam, load_run, SeamRecheck: one seam re-verified as the planner does
     # sequencing helpers
     "olp_core.sequencing.costs",
     "olp_core.sequencing.zones",
