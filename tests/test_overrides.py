@@ -261,3 +261,26 @@ def test_olp_run_applies_the_overrides_and_a_saved_edit_round_trips(tmp_path):
     assert shifted, (p0, p1)
     w1 = (800.0, -150.0, -450.0)  # the base is 450 mm up: FANUC Z = world z − 450
     assert any(p0[n] == w1 and p1[n] == (800.0, -170.0, -449.5) for n in shifted)
+
+
+def test_olp_validate_reads_the_overrides_file(tmp_path):
+    job = _job(tmp_path, "edits:\n  - {seam: W-1, roll: 30}\n")
+    res = CliRunner().invoke(build_app(), ["validate", str(job)])
+    assert res.exit_code == 2
+    assert res.stderr.splitlines() == [f"error: {tmp_path / 'web.overrides.yaml'}:2: edits[0].roll: unknown key"]
+    (tmp_path / "web.overrides.yaml").write_text("edits:\n  - {seam: W-1, roll_deg: 30}\n")
+    res = CliRunner().invoke(build_app(), ["validate", str(job)])
+    assert res.exit_code == 0 and res.stdout.strip() == f"{job}: valid"
+
+
+def test_from_a_later_stage_refuses_seams_edited_by_another_version_of_the_file(tmp_path):
+    job = _job(tmp_path, "edits:\n  - {seam: W-2, point: 1, dz_mm: 0.5}\n")
+    assert _run(job, tmp_path / "out").exit_code == 0
+    res = CliRunner().invoke(build_app(), ["run", str(job), "--out", str(tmp_path / "out"), "--from", "sequence",
+                                           "--json"])
+    assert res.exit_code == 0, res.output  # the same file: the saved, edited seams are reused
+    assert json.loads(res.stdout)["overrides"]["edits"] == 1
+    (tmp_path / "web.overrides.yaml").write_text("edits:\n  - {seam: W-2, point: 1, dz_mm: 1.5}\n")
+    res = CliRunner().invoke(build_app(), ["run", str(job), "--out", str(tmp_path / "out"), "--from", "sequence"])
+    assert res.exit_code == 2
+    assert "classify" in res.stderr and len(res.stderr.splitlines()) == 1, res.stderr
