@@ -49,7 +49,7 @@ def bench(out_dir: str, n: int, push_mm: float) -> list[list[str]]:
             label = "as planned" if e is None else f"start {-push_mm:+g} mm z"
             why = "" if r.ok else (r.reason or "")[:60]
             rows.append([sid, r.robot, label, "ok" if r.ok else "NOT ok", str(r.ways_tried), str(len(r.collisions)),
-                         f"{r.seconds:.2f}" + (" (first: world built)" if first else ""), why])
+                         f"{r.seconds:.2f}" + (" (first call: builds the collision world)" if first else ""), why])
             if not first:
                 times.append(r.seconds)
             first = False
