@@ -289,6 +289,8 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
         save: bool = typer.Option(False, "--save", help="Merge the edit into the job's overrides file when the "
                                                         "re-check is ok (the next 'olp run' applies it)."),
         force: bool = typer.Option(False, "--force", help="With --save: save even when the re-check is not ok."),
+        job: Optional[Path] = typer.Option(None, "--job", help="The run's job file (default: the one summary.json "
+                                                              "names, as the run was started)."),
         as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
     ) -> None:
         """Re-check one seam of a run, with an operator's edit, as the verified planner checks a visit.
@@ -308,10 +310,10 @@ def build_app(load_plugins: Callable[[], object] | None = None) -> typer.Typer:
 
                 raise UserInputError("--point/--save need an edit: one of --dx-mm, --dy-mm, --dz-mm, --work-deg, "
                                      "--travel-deg, --roll-deg")
-            result = recheck_seam(out_dir, seam, [edit] if edit else None, plugins=session.plugins)
+            result = recheck_seam(out_dir, seam, [edit] if edit else None, plugins=session.plugins, job=job)
             saved = None
             if save and (result.ok or force):
-                saved = save_override(job_of_run(out_dir), seam, edit)
+                saved = save_override(job or job_of_run(out_dir), seam, edit)
             if as_json:
                 print(json.dumps({**result.as_dict(), "saved": None if saved is None else str(saved)}, indent=2))
             else:

@@ -248,6 +248,9 @@ def job_of_run(out_dir: str | Path) -> Path:
     job = summary.get("job_file") if isinstance(summary, dict) else None
     if not job:
         raise UserInputError("summary.json names no job file", path=Path(out_dir) / "summary.json")
+    if not Path(job).exists():
+        raise UserInputError(f"the run's job file {job} (as 'olp run' was given it) is not found from here: "
+                             "expected the job file (olp recheck --job JOB)", path=Path(out_dir) / "summary.json")
     return Path(job)
 
 
