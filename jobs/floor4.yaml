@@ -27,10 +27,10 @@ stages:
   - stage: read
     use: tribon
     blocks:
-      - {name: FR65, input: ../data/fr65/FR65-74sl.wld, options: {geometry: FR65-74sl.wrl}}
-      - {name: DK2, input: ../data/deck/DK2-P31.wld, options: {geometry: DK2-P31.stl, strict_lengths: true}}
-      - {name: P1, input: ../data/panels/P1.wld, options: {geometry: P1.wrl, strict_lengths: true}}
-      - {name: P2, input: ../data/panels/P2.wld, options: {geometry: P2.wrl, strict_lengths: true}}
+      - {name: FR65, markers: ../data/floor4/markers/FR65.csv, input: ../data/fr65/FR65-74sl.wld, options: {geometry: FR65-74sl.wrl}}
+      - {name: DK2, markers: ../data/floor4/markers/DK2.csv, input: ../data/deck/DK2-P31.wld, options: {geometry: DK2-P31.stl, strict_lengths: true}}
+      - {name: P1, markers: ../data/floor4/markers/P1.csv, input: ../data/panels/P1.wld, options: {geometry: P1.wrl, strict_lengths: true}}
+      - {name: P2, markers: ../data/floor4/markers/P2.csv, input: ../data/panels/P2.wld, options: {geometry: P2.wrl, strict_lengths: true}}
   - stage: arrange
     use: packer
   - stage: classify
@@ -42,7 +42,8 @@ stages:
     options:
       clearance_mm: 450.0
       touch_inset_mm: 20.0
-      verify: false
+      verify: true               # every seam visit simulated and swept as it is planned; what cannot be made
+                                 # safe goes on the manual-welding list, never into a program
   - stage: check
     use: kinematic
   - stage: write
