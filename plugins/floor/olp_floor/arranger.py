@@ -34,6 +34,10 @@ class PackerOptions(Options):
     rotation: Literal["steps90", "free"] = Field(
         default="steps90", description="steps90: 0/90/180/270°; free: also the angles that square a footprint")
     margin_mm: float = Field(default=200.0, ge=0, le=10000, description="clear gap between blocks and to keep-outs")
+    edge_mm: float = Field(default=100.0, ge=0, le=10000,
+                           description="clear gap kept to the floor's edges: room for the workers' placement "
+                                       "error, which the markers measure (a block measured beyond the floor is "
+                                       "refused by the layout check)")
     grid_mm: float = Field(default=10.0, gt=0, le=1000, description="the grid the boxes are placed on")
     exact: Literal["auto", "off"] = Field(
         default="auto", description="auto: CP-SAT's exact optimum too when at most 5 blocks are to be placed")
@@ -98,7 +102,10 @@ def floor_problem(cad: "BlockSet", ctx: "StageContext", opts: PackerOptions):
         blocks.append(BlockToPack(e.name, tuple((float(x), float(y)) for x, y in poly),
                                   weld_pieces(e.block, opts.piece_mm), fixed))
     keep = tuple(Rect(k.x_mm[0], k.y_mm[0], k.x_mm[1], k.y_mm[1], k.label) for k in fl.keep_out)
-    return FloorProblem(floor=Rect(fl.x_mm[0], fl.y_mm[0], fl.x_mm[1], fl.y_mm[1]), blocks=tuple(blocks),
+    e = opts.edge_mm
+    if 2 * e >= min(fl.x_mm[1] - fl.x_mm[0], fl.y_mm[1] - fl.y_mm[0]):
+        raise UserInputError(f"packer option edge_mm ({e:g} mm) leaves no floor to pack on")
+    return FloorProblem(floor=Rect(fl.x_mm[0] + e, fl.y_mm[0] + e, fl.x_mm[1] - e, fl.y_mm[1] - e), blocks=tuple(blocks),
                         zones=zones, keep_outs=keep, rotation=opts.rotation, margin_mm=opts.margin_mm,
                         grid_mm=opts.grid_mm, speed_mm_s=opts.speed_mm_s)
 
@@ -142,7 +149,7 @@ class PackerArranger(Arranger):
 
     def _work_order(self, cad, problem, nominal, lay, ctx):
         from olp_floor.markers import block_markers_mm
-        from olp_floor.problem import Pose
+        from olp_floor.problem import Pose, Rect
         from olp_floor.work_order import OrderEntry, write_work_order
 
         entries = []
@@ -156,7 +163,9 @@ class PackerArranger(Arranger):
             entries.append(OrderEntry(e.name, b.footprint_mm, marks, pose, lay.not_fit.get(e.name, "not placed"),
                                       fixed=b.fixed is not None))
         g = ctx.cell.gantry
-        return write_work_order(ctx.output_path("arrange"), problem.floor, list(problem.keep_outs),
+        fl = ctx.cell.floor  # the whole floor, not the packers' (inside the edge gap)
+        return write_work_order(ctx.output_path("arrange"), Rect(fl.x_mm[0], fl.y_mm[0], fl.x_mm[1], fl.y_mm[1]),
+                                list(problem.keep_outs),
                                 list(problem.zones), entries, gantry_x_mm=g.span_x_mm if g else None,
                                 title=f"Work order — {ctx.job_name}: {len(lay.poses)} of {len(entries)} blocks")
 

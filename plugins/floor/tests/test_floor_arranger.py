@@ -45,7 +45,7 @@ stages:
 """
 
 
-def write_job(folder: Path, blocks: dict[str, str], options: str = "{grid_mm: 100, margin_mm: 200}",
+def write_job(folder: Path, blocks: dict[str, str], options: str = "{grid_mm: 100, margin_mm: 200, edge_mm: 0}",
               placements: dict[str, str] | None = None) -> Path:
     rows = []
     for name, cad in blocks.items():
@@ -103,6 +103,19 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     assert res2.state.block.model_dump_json() == floor.model_dump_json()
     for f in fig["files"]:
         assert (tmp_path / "out2" / f).read_bytes() == (out / f).read_bytes()
+
+
+def test_edge_gap_keeps_every_block_inside_the_floor_by_edge_mm(tmp_path):
+    # two 3,000 x 1,500 blocks on the 12 x 4 m floor, 300 mm kept to its edges
+    blocks = {"A": rect_welds(3000, 1500, 0), "B": rect_welds(3000, 1500, 1000)}
+    res = run(write_job(tmp_path, blocks, options="{grid_mm: 100, margin_mm: 200, edge_mm: 300}"), tmp_path / "out")
+    floor = res.state.block
+    assert floor.left_off == []
+    for m in floor.members:
+        xs = [p[0] for p in m.footprint_mm]
+        ys = [p[1] for p in m.footprint_mm]
+        assert min(xs) >= 300 - 1e-6 and max(xs) <= 12000 - 300 + 1e-6
+        assert min(ys) >= 300 - 1e-6 and max(ys) <= 4000 - 300 + 1e-6
 
 
 def test_a_placed_block_keeps_its_pose_and_a_too_big_one_is_left_off_with_the_reason(tmp_path):
