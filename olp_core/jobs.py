@@ -120,6 +120,8 @@ class Job(BaseModel):
             seen.add(n)
             for need, required in requirements(n):
                 if required and need not in names[:i]:
+                    if need == "arrange" and "arrange" not in [s.stage for s in stages]:
+                        need = "read"  # the arrange stage comes with the read stage when the job names none
                     raise ValueError(f"stage {n!r} needs a {need!r} stage before it")
         positions = [order.index(n) for n in names]
         if positions != sorted(positions):

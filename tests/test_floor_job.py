@@ -309,3 +309,12 @@ def test_a_marker_file_missing_a_marker_is_one_line_naming_the_file(toy_plugins,
     line = one_error_line(res)
     assert f"{tmp_path / 'b.csv'}:3: 2 marker(s); expected 3 (M1, M2, M3): M3 missing" in line
     assert not (tmp_path / "o").exists()
+
+
+def test_a_job_without_a_read_stage_is_told_to_add_one(toy_plugins, tmp_path):
+    from olp_core.jobs import JobValidationError, load_job
+    from olp_core.testing import TOY_JOB, write_toy_job
+
+    job = write_toy_job(tmp_path, TOY_JOB.replace("  - stage: read\n    use: toy\n    input: block.toy\n", ""))
+    with pytest.raises(JobValidationError, match="stage 'classify' needs a 'read' stage before it"):
+        load_job(job)
