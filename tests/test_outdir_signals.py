@@ -117,7 +117,8 @@ def test_after_sigkill_the_next_run_removes_what_the_killed_run_left(toy_plugins
     assert (tmp_path / left[0] / "sequence" / "half.txt").read_text() == "half"
     run_job(load_job(toy_job), toy_plugins, out=out)
     assert temporaries(tmp_path) == []
-    assert sorted(tree(out)) == [".olp-output", "artifacts/classify.json", "artifacts/plan.json",
+    assert sorted(tree(out)) == [".olp-output", "artifacts/arrange.json", "artifacts/classify.json",
+                                 "artifacts/plan.json",
                                  "artifacts/read.json", "artifacts/sequence.json", "artifacts/write.json",
                                  "manual_welding.csv", "manual_welding.md", "programs/block_R1.txt",
                                  "summary.json"]

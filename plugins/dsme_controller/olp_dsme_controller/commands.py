@@ -65,7 +65,7 @@ def serve_dsme(
     port: int = typer.Option(DEFAULT_PORT, min=0, max=65535, help="port (0: a free one)"),
     robots: str = typer.Option("R1", help="robot channels: NAME[:MODEL],... (model default dsme_gantry_robot)"),
     job: Optional[Path] = typer.Option(None, help="take the robots, gantry and placement from this job's cell"),
-    block: Optional[Path] = typer.Option(None, help="block artifact JSON (artifacts/read.json) for touch sensing"),
+    block: Optional[Path] = typer.Option(None, help="block artifact JSON (artifacts/arrange.json) for touch sensing"),
     deviation: Optional[str] = typer.Option(None, help="real block offset 'dx,dy,dz[,rz]' (mm, deg)"),
     speed: float = typer.Option(1.0, min=0.0, max=1000.0, help="multiple of real time (0: as fast as possible)"),
     max_connections: int = typer.Option(16, min=1, help="connections at once"),
@@ -165,12 +165,12 @@ def _world_from_options(block: Path | None, placement: Any, deviation: str | Non
 
 
 BLOCK_ARTIFACT_MAX_BYTES = 64 << 20
-"""Largest block artifact ``--block`` reads, bytes (fr65's read.json is about 0.4 MB; the
+"""Largest block artifact ``--block`` reads, bytes (fr65's arrange.json is about 0.4 MB; the
 block transfer it becomes is bounded to 16 MiB by the emulator)."""
 
 
 def _block_artifact(path: Path) -> Any:
-    """The :class:`~olp_core.domain.Block` saved in ``path`` (a run's ``artifacts/read.json``);
+    """The :class:`~olp_core.domain.Block` saved in ``path`` (a run's ``artifacts/arrange.json``);
     a file that cannot be read or is no block artifact is a :class:`UserInputError`."""
     from pydantic import ValidationError
 
@@ -179,7 +179,8 @@ def _block_artifact(path: Path) -> Any:
 
     from olp_core.limits import regular_file_bytes
 
-    data = regular_file_bytes(path, max_bytes=BLOCK_ARTIFACT_MAX_BYTES, what="a block artifact (artifacts/read.json)")
+    data = regular_file_bytes(path, max_bytes=BLOCK_ARTIFACT_MAX_BYTES,
+                              what="a block artifact (artifacts/arrange.json)")
     try:
         return Block.model_validate_json(data)
     except ValidationError as exc:
@@ -195,7 +196,7 @@ def send_dsme(
     speed: float = typer.Option(0.0, min=0.0, max=1000.0, help="multiple of real time (0: as fast as possible)"),
     timeout: float = typer.Option(10.0, min=0.1, help="reply timeout, s"),
     block: Optional[Path] = typer.Option(
-        None, help="block artifact (artifacts/read.json) for touch sensing; default: the run's, when "
+        None, help="block artifact (artifacts/arrange.json) for touch sensing; default: the run's, when "
                    "PROGRAM_DIR is inside an olp output folder"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
 ) -> None:
@@ -271,14 +272,14 @@ def programs_in_folder(folder: Path, robot: str | None) -> list[tuple[str, str, 
 
 def block_transfer_for_folder(folder: Path, block: Path | None) -> tuple[str, bytes] | None:
     """The block transfer (name, JSON) for the programs of ``folder``: the block artifact
-    ``block``, or the run's ``artifacts/read.json`` beside ``folder``; placed as the
+    ``block``, or the run's ``artifacts/arrange.json`` beside ``folder``; placed as the
     ``.job`` files' ``PLACEMENT`` says. ``None`` when there is no block to send."""
     from olp_core.domain import Placement
     from olp_dsme_controller.program import read_job_program
     from olp_dsme_controller.touch import block_json
 
     if block is None:
-        guess = folder.resolve().parent / "artifacts" / "read.json"
+        guess = folder.resolve().parent / "artifacts" / "arrange.json"
         if not guess.is_file():
             return None
         block = guess

@@ -2,7 +2,7 @@
 
 The block and its nominal placement come from a job file (the block read by the job's
 ``read`` stage, placed at ``cell.placement``) or from a run's output folder (the block of
-``artifacts/read.json``, placed as the job named in ``summary.json`` says). The file is
+``artifacts/arrange.json``, placed as the job named in ``summary.json`` says). The file is
 written atomically: a temporary file beside it, renamed when complete.
 """
 
@@ -57,10 +57,10 @@ def _block_of_run(folder: Path) -> BlockOnFloor:
     from olp_core.jobs import load_job
     from olp_dsme_controller.commands import _block_artifact
 
-    artifact = folder / "artifacts" / "read.json"
+    artifact = folder / "artifacts" / "arrange.json"
     summary = folder / "summary.json"
     if not artifact.is_file() or not summary.is_file():
-        raise UserInputError("not the output folder of a run (expected artifacts/read.json and summary.json), "
+        raise UserInputError("not the output folder of a run (expected artifacts/arrange.json and summary.json), "
                              "nor a job file", path=folder)
     block = _block_artifact(artifact)
     try:

@@ -134,7 +134,7 @@ def test_program_dir_that_is_missing_or_a_file_and_a_block_that_is_a_folder(tmp_
     res = CliRunner().invoke(build_app(), ["controller", "send", "dsme", str(folder), "--embedded",
                                            "--block", str(tmp_path / "blk")])
     assert one_error_line(res) == (f"error: {tmp_path / 'blk'}: is a folder, expected a block artifact "
-                                   "(artifacts/read.json)")
+                                   "(artifacts/arrange.json)")
 
 
 def test_a_program_file_that_is_a_fifo_is_named_and_never_opened(tmp_path):
@@ -159,9 +159,9 @@ def test_a_block_artifact_that_is_a_device_or_huge_is_refused_unread(tmp_path):
     with open(huge, "wb") as fh:
         fh.truncate(100 << 20)
     for block, message in (("/dev/zero", "not a regular file (a character device): expected a block artifact "
-                                         "(artifacts/read.json)"),
+                                         "(artifacts/arrange.json)"),
                            (huge, "file is 100.0 MB: at most 64.0 MB accepted for a block artifact "
-                                  "(artifacts/read.json) (docs/limits.md)")):
+                                  "(artifacts/arrange.json) (docs/limits.md)")):
         res = CliRunner().invoke(build_app(), ["controller", "send", "dsme", str(folder), "--embedded",
                                                "--block", str(block)])
         assert one_error_line(res) == f"error: {block}: {message}"

@@ -152,7 +152,7 @@ def fake_run(tmp_path, block: Block, placement="{x_mm: 1000.0, y_mm: -1500.0, z_
                    "stages:\n  - {stage: read, use: tribon, input: deck.wld}\n", encoding="utf-8")
     out = tmp_path / "out"
     (out / "artifacts").mkdir(parents=True)
-    (out / "artifacts" / "read.json").write_text(block.model_dump_json(), encoding="utf-8")
+    (out / "artifacts" / "arrange.json").write_text(block.model_dump_json(), encoding="utf-8")
     (out / "summary.json").write_text(f'{{"job": "deck", "job_file": "{job}"}}\n', encoding="utf-8")
     return out
 
