@@ -221,7 +221,9 @@ def report_sections(valid: ValidJob, state: BaseModel, ctx: StageContext) -> lis
         if artifact is None:
             continue
         try:
-            found = bound.instantiate().report_sections(artifact)
+            impl = bound.instantiate()
+            found = (reader_sections(impl, artifact) if stage_def(bound.spec.stage).takes_file
+                     else impl.report_sections(artifact))
         except Exception as exc:  # noqa: BLE001 - attributed to the plugin
             raise StageError(bound.spec.stage, bound.spec.use, bound.entry.plugin, exc) from exc
         for section in found:
@@ -231,6 +233,23 @@ def report_sections(valid: ValidJob, state: BaseModel, ctx: StageContext) -> lis
                                             f"{owners[section.key]}"))
             owners[section.key] = f"{bound.spec.stage}: {bound.spec.use} ({bound.entry.plugin})"
             out.append(section)
+    return out
+
+
+def reader_sections(reader: Any, cad: Any) -> list[ReportSection]:
+    """The sections a CAD reader gives about what it read: about the block of a job of one
+    ``input`` file as it is; for a job of ``blocks:``, about each block, its key suffixed with
+    the block's name (``csm_b1``) and its title followed by it (``… (B1)``)."""
+    import re
+
+    if cad.single_input:
+        return list(reader.report_sections(cad.blocks[0].block))
+    out: list[ReportSection] = []
+    for fb in cad.blocks:
+        suffix = re.sub(r"[^a-z0-9_]", "_", fb.name.lower())
+        for section in reader.report_sections(fb.block):
+            out.append(section.model_copy(update={"key": f"{section.key}_{suffix}"[:64],
+                                                  "title": f"{section.title} ({fb.name})"}))
     return out
 
 

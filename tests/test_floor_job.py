@@ -318,3 +318,30 @@ def test_a_job_without_a_read_stage_is_told_to_add_one(toy_plugins, tmp_path):
     job = write_toy_job(tmp_path, TOY_JOB.replace("  - stage: read\n    use: toy\n    input: block.toy\n", ""))
     with pytest.raises(JobValidationError, match="stage 'classify' needs a 'read' stage before it"):
         load_job(job)
+
+
+def test_a_reader_s_report_sections_are_given_per_block(tmp_path):
+    from olp_core import hookimpl
+    from olp_core.sections import ReportSection
+    from olp_core.testing import ToyReader, toy_plugins
+
+    class CountingReader(ToyReader):
+        """The toy reader, reporting how many welds it read."""
+
+        def report_sections(self, artifact):
+            return [ReportSection(key="toy_read", title="Toy read", lines=[f"{len(artifact.welds())} welds"],
+                                  data={"welds": len(artifact.welds()), "block": artifact.name})]
+
+    class P:
+        @hookimpl
+        def olp_register_cad_readers(self, register):
+            register("counting", CountingReader)
+
+    plugins = toy_plugins(("counting", P()))
+    job = write_floor_job(tmp_path, text=TWO_BLOCKS.replace("use: toy\n    blocks", "use: counting\n    blocks"))
+    (tmp_path / "b.toy").write_text(TOY_CAD + "0,0,0 0,300,0\n")
+    res = invoke(plugins, "run", job, "--out", tmp_path / "o")
+    assert res.exit_code == 0, res.output
+    sections = json.loads((tmp_path / "o" / "summary.json").read_text())["sections"]
+    assert sections["toy_read_a"] == {"welds": 2, "block": "a"} and sections["toy_read_b"] == {"welds": 3, "block": "b"}
+    assert "Toy read (B)" in res.output
