@@ -174,6 +174,7 @@ def packer_figures(arr, speed_mm_s: float, files: list[str]) -> dict:
     lay = arr.layout
     return {
         "method": lay.method, "utilisation_pct": lay.utilisation_pct, "cycle_s": lay.cycle_s,
+        "cycle_lower_bound_s": arr.cycle_lower_bound_s,
         "weld_mm_by_robot": lay.weld_mm_by_robot, "unreached_mm": lay.unreached_mm, "not_fit": lay.not_fit,
         "speed_mm_s": speed_mm_s,
         "heuristic": one(arr.heuristic), "exact": one(arr.exact) if arr.exact is not None else None,
@@ -181,6 +182,10 @@ def packer_figures(arr, speed_mm_s: float, files: list[str]) -> dict:
                                              "more_blocks": arr.gap.more_blocks},
         "files": files,
     }
+
+
+def _above(cycle_s: float, bound_s: float) -> str:
+    return f"{100.0 * (cycle_s - bound_s) / bound_s:.2f} % above it" if bound_s > 0 else "no weld"
 
 
 def packer_sections(floor: "Block") -> list["ReportSection"]:
@@ -197,7 +202,9 @@ def packer_sections(floor: "Block") -> list["ReportSection"]:
     robots = ", ".join(f"{r} {mm / 1000.0:,.2f} m / {mm / speed:,.1f} s" for r, mm in d["weld_mm_by_robot"].items())
     lines = [f"floor utilisation {d['utilisation_pct']:.1f} % of the usable floor; layout from the {d['method']} "
              "packer",
-             f"cycle {d['cycle_s']:,.1f} s, the most loaded robot's weld time at {speed:g} mm/s: {robots}"]
+             f"cycle {d['cycle_s']:,.1f} s, the most loaded robot's weld time at {speed:g} mm/s: {robots}",
+             f"cycle lower bound {d['cycle_lower_bound_s']:,.1f} s (the weld spread evenly over the robots): "
+             f"{_above(d['cycle_s'], d['cycle_lower_bound_s'])}"]
     if d["gap"] is not None:
         g = d["gap"]
         lines.append(f"heuristic's gap to the exact optimum ({d['exact']['status']}): cycle {g['cycle_pct']:+.2f} %, "

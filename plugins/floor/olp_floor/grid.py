@@ -133,15 +133,30 @@ class Grid:
 
     def work_table(self, name: str, gs: GridShape):
         """Block ``name``'s zone work at shape ``gs`` for every grid X its box can take on
-        the bin, array (X, zones) (cached: the work depends on X only)."""
+        the bin, array (X, zones) (cached: the work depends on X only). Each weld piece is in
+        zone z for one interval of X (zones [x_min, x_max), the last also its x_max): its
+        length is added over that interval through a difference array."""
         import numpy as np
 
         key = (name, gs.shape.rz_deg)
         hit = self._work_cache.get(key)
         if hit is None:
-            xs = np.arange(max(1, self.W - gs.w + 1))
-            wx = self.x0_mm + xs[:, None] * self.g + np.asarray(gs.shape.weld_dx_mm, dtype=float)[None, :]
-            hit = self._work_cache[key] = self.zone_work(wx, np.broadcast_to(self.lengths[name], wx.shape))[0]
+            n = max(1, self.W - gs.w + 1)
+            base = self.x0_mm + np.asarray(gs.shape.weld_dx_mm, dtype=float)  # world X at grid X 0
+            lens = self.lengths[name]
+            hit = np.zeros((n, len(self.zones)))
+            for z in range(len(self.zones)):
+                a = np.ceil((self._lo[z] - base) / self.g - 1e-9)
+                if z == len(self.zones) - 1:
+                    b = np.floor((self._hi[z] - base) / self.g + 1e-9) + 1
+                else:
+                    b = np.ceil((self._hi[z] - base) / self.g - 1e-9)
+                a, b = np.clip(a, 0, n).astype(int), np.clip(b, 0, n).astype(int)
+                diff = np.zeros(n + 1)
+                np.add.at(diff, a, lens)
+                np.add.at(diff, b, -lens)
+                hit[:, z] = np.cumsum(diff[:-1])
+            self._work_cache[key] = hit
         return hit
 
     def piece_work(self, name: str, gs: GridShape, x: int):
@@ -175,9 +190,9 @@ class Grid:
             rx, ry = self.x0_mm + x * self.g, self.y0_mm + y * self.g
             poses[name] = pose_of(gs.shape, rx, ry)
             placed.append(Placed(name, gs.shape.rz_deg, rx, ry))
-            w, u = self.zone_work(self.weld_x(gs, x), self.lengths[name])
+            w = self.piece_work(name, gs, x)
             work += w
-            un += float(u)
+            un += float(self.lengths[name].sum() - w.sum())
         area = sum(footprint_area_mm2(self.blocks[n]) for n in poses)
         usable = usable_area_mm2(self.problem)
         by_robot = {z.robot: round(float(work[i]), 3) for i, z in enumerate(self.zones)}

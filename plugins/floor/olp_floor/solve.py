@@ -37,6 +37,17 @@ class Arrangement:
     exact: Layout | None
     gap: Gap | None
 
+    @property
+    def cycle_lower_bound_s(self) -> float:
+        """No layout of the same blocks can have a shorter cycle than their weld spread evenly
+        over the robots: the reached weld / robots / speed, s (the layout's speed)."""
+        lay = self.layout
+        reached = sum(lay.weld_mm_by_robot.values())
+        cycle_mm = max(lay.weld_mm_by_robot.values(), default=0.0)
+        if not lay.weld_mm_by_robot or cycle_mm == 0:
+            return 0.0
+        return round(reached / len(lay.weld_mm_by_robot) * lay.cycle_s / cycle_mm, 3)
+
 
 def gap_between(heuristic: Layout, exact: Layout) -> Gap:
     """The :class:`Gap` of ``heuristic`` to ``exact`` (both scored on the same problem)."""

@@ -181,8 +181,17 @@ def test_exact_is_never_worse_and_the_gap_is_reported():
     assert gap.cycle_pct == pytest.approx(100 * (h - e) / e, abs=1e-3) and gap.cycle_pct >= 0
     assert gap.utilisation_pts == pytest.approx(arr.exact.utilisation_pct - arr.heuristic.utilisation_pct, abs=1e-3)
     assert arr.layout.score() == min(arr.exact.score(), arr.heuristic.score())
+    # the weld spread evenly: 19,500 mm / 3 robots / 5 mm/s = 1,300 s, no layout is below it
+    assert arr.cycle_lower_bound_s == 1300.0 <= arr.exact.cycle_s
     # off: no exact run
     assert arrange_floor(p, exact="off").exact is None
+
+
+def test_the_balanced_order_meets_the_lower_bound():
+    # 14,000 mm over two robots at 5 mm/s: 1,400 s, which B C A reaches
+    arr = arrange_floor(balance_problem())
+    assert arr.cycle_lower_bound_s == 1400.0 == arr.layout.cycle_s
+    assert arr.gap is not None and arr.gap.cycle_pct == 0.0 and arr.exact.status == "optimal"
 
 
 def test_the_same_problem_and_seed_give_the_same_layout():
