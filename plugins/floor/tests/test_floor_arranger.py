@@ -75,7 +75,8 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     # four 3,000 × 2,000 blocks; their weld: edges 10,000 mm each plus 0 / 1,000 / 1,000 / 2,000
     blocks = {"A": rect_welds(3000, 2000, 0), "B": rect_welds(3000, 2000, 1000),
               "C": rect_welds(3000, 2000, 1000), "D": rect_welds(3000, 2000, 2000)}
-    res = run(write_job(tmp_path, blocks), tmp_path / "out")
+    options = "{grid_mm: 100, margin_mm: 200, exact_limit_s: 2}"
+    res = run(write_job(tmp_path, blocks, options=options), tmp_path / "out")
     floor = res.state.block
     assert sorted(m.name for m in floor.members) == ["A", "B", "C", "D"] and floor.left_off == []
     assert {m.pose_source for m in floor.members} == {"arranged"}
@@ -99,7 +100,7 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     sections = {s["key"] if isinstance(s, dict) else s for s in res.summary.get("sections", {})}
     assert "packer" in sections and "floor" in sections
     # the same job again: the same floor, the same work order bytes
-    res2 = run(write_job(tmp_path, blocks), tmp_path / "out2")
+    res2 = run(write_job(tmp_path, blocks, options=options), tmp_path / "out2")
     assert res2.state.block.model_dump_json() == floor.model_dump_json()
     for f in fig["files"]:
         assert (tmp_path / "out2" / f).read_bytes() == (out / f).read_bytes()
@@ -136,3 +137,20 @@ def test_bad_options_exit_2_with_one_line(tmp_path, options, expected):
     assert getattr(err.value, "exit_code", None) == 2
     text = str(err.value)
     assert "\n" not in text and expected in text and "arrange" in text, text
+
+
+def test_bad_options_on_the_command_line_exit_2_with_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from olp_core.cli import build_app
+
+    wld = Path(__file__).resolve().parents[3] / "data" / "fr65" / "FR65-74sl.wld"
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB.replace("use: toy", "use: tribon").format(
+        blocks=f"      - {{name: A, input: {wld}}}\n      - {{name: B, input: {wld}}}",
+        options="{grid_mm: 100, margin_mm: 150}").replace("toy-arm", "dsme_gantry_robot"))
+    res = CliRunner().invoke(build_app(), ["run", str(job), "--out", str(tmp_path / "out")])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "margin_mm (150) must be a multiple of grid_mm (100)" in lines[0], res.output
+    assert "Traceback" not in res.output and not (tmp_path / "out").exists()
