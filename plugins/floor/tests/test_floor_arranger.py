@@ -154,3 +154,25 @@ def test_bad_options_on_the_command_line_exit_2_with_one_line(tmp_path):
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "margin_mm (150) must be a multiple of grid_mm (100)" in lines[0], res.output
     assert "Traceback" not in res.output and not (tmp_path / "out").exists()
+
+
+def test_weld_pieces_follow_lines_and_arcs_and_keep_their_length():
+    from olp_core.domain import Block, Joint, Segment, Weld
+
+    from olp_floor.arranger import weld_pieces
+
+    arc = Segment(start=(1000.0, 0.0, 0.0), mid=(0.0, 1000.0, 0.0), end=(-1000.0, 0.0, 0.0))  # half circle r 1 m
+    line = Segment(start=(0.0, 0.0, 0.0), end=(1000.0, 0.0, 0.0))
+    welds = [Weld(id="W1", joint="J1", position="H", torch=(0, 0, -1), segments=[line]),
+             Weld(id="W2", joint="J1", position="H", torch=(0, 0, -1), segments=[arc])]
+    block = Block(name="b", joints=[Joint(id="J1", part_a="A", part_b="B", thickness_a_mm=10, thickness_b_mm=10,
+                                          welds=welds)])
+    pieces = weld_pieces(block, 250.0)
+    line_pieces = pieces[:4]
+    assert [(p.x_mm, p.length_mm) for p in line_pieces] == [(125.0, 250.0), (375.0, 250.0), (625.0, 250.0),
+                                                            (875.0, 250.0)]
+    # the arc: two chords of 1,414 mm, 6 pieces each, lengths scaled to the arc's π × 1,000 mm
+    arc_pieces = pieces[4:]
+    assert len(arc_pieces) == 12
+    assert sum(p.length_mm for p in arc_pieces) == pytest.approx(3141.5927, abs=1e-3)
+    assert arc_pieces[0].x_mm == pytest.approx(1000.0 - 1000.0 / 12) and arc_pieces[0].y_mm == pytest.approx(1000 / 12)

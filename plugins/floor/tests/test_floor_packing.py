@@ -203,3 +203,17 @@ def test_the_same_problem_and_seed_give_the_same_layout():
 def test_bad_problem_values_are_refused():
     with pytest.raises(ValueError, match="multiple of grid_mm"):
         FloorProblem(floor=Rect(0, 0, 1, 1), blocks=(), zones=(), grid_mm=100, margin_mm=150)
+
+
+@pytest.mark.parametrize("pack", PACKERS)
+def test_weld_outside_every_zone_is_avoided(pack):
+    # the gantry reaches x 0..4,000 of an 8,000 mm floor: a 4,000 mm block must lie at x 0 to be
+    # welded whole; its neighbour without weld goes to the far end
+    p = FloorProblem(floor=Rect(0, 0, 8000, 2000),
+                     blocks=(BlockToPack("W", rect(4000, 2000), uniform_welds(4000, 2000, 4000)),
+                             BlockToPack("E", rect(2000, 2000))),
+                     zones=(RobotZone("R1", 0, 4000),), grid_mm=100)
+    lay = pack(p)
+    assert bounds(p, lay, "W") == (0, 0, 4000, 2000)
+    assert lay.weld_mm_by_robot == {"R1": 4000.0} and lay.unreached_mm == 0.0
+    assert bounds(p, lay, "E")[0] >= 4000
