@@ -15,7 +15,8 @@ blocks are carved out of rectpack's free rectangles before packing, with its own
 The local search then, block by block until nothing improves, moves a block to its best
 place with the others fixed — any rotation, any row starting on an edge of the floor, of a
 box or of an obstacle, the best free grid X on it (that is where the balance comes from: the
-zones run along X) — and swaps blocks whose boxes are the same size.
+zones run along X) — and swaps blocks whose boxes are the same size; a block left off is put
+in where it then fits, or in place of a placed one when that scores better.
 """
 
 from __future__ import annotations
@@ -45,6 +46,8 @@ def pack_floor(problem: FloorProblem, trials: int = 48, seed: int = 0) -> Layout
         order, base = _trial_order(grid, todo, t, rng)
         placement, left = _rectpack(grid, order, base, _ALGOS[t % len(_ALGOS)])
         _improve(grid, placement, len(left))
+        if left:
+            placement, left = _exchange_left_out(grid, placement, left)
         s = grid.score(placement, len(left))
         if best is None or s < best:
             best, best_pl, best_left = s, dict(placement), left
@@ -204,6 +207,31 @@ def _improve(grid: Grid, placement: Placement, n_left: int, rounds: int = 6) -> 
                         current, better = s, True
         if not better:
             return
+
+
+def _exchange_left_out(grid: Grid, placement: Placement, left: list[str]) -> tuple[Placement, list[str]]:
+    """For a layout that leaves blocks off: put each left-out block in where it now fits, or
+    in place of a placed one (that one left off instead) when the layout scores better."""
+    best, best_left = dict(placement), list(left)
+    current = grid.score(best, len(best_left))
+    for out in sorted(left):
+        if out not in best_left:
+            continue
+        for victim in [None, *sorted(best)]:
+            trial = {n: v for n, v in best.items() if n != victim}
+            trial[out] = (grid.shapes[out][0], 0, 0)  # a placeholder: _best_move ignores its own entry
+            n_left = len(best_left) - (0 if victim else 1)
+            move = _best_move(grid, trial, out, n_left)
+            if move is None:
+                continue
+            trial[out] = (move[1], move[2], move[3])
+            _improve(grid, trial, n_left)
+            s = grid.score(trial, n_left)
+            if s < current:
+                best, current = trial, s
+                best_left = [n for n in best_left if n != out] + ([victim] if victim else [])
+                break
+    return best, best_left
 
 
 def _swapped(grid: Grid, placement: Placement, a: str, b: str) -> Placement | None:
