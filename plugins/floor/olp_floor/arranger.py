@@ -150,8 +150,9 @@ class PackerArranger(Arranger):
             p = nominal.get(e.name)
             pose = None if p is None else Pose(p.x_mm, p.y_mm, p.rz_deg)
             try:
-                marks = tuple(block_markers_mm(e.block, b.footprint_mm))
-            except (ValueError, UserInputError):
+                marks = tuple(block_markers_mm(e.block))
+            except UserInputError as exc:
+                ctx.warn(f"work order: block {e.name!r} has no nominal markers: {exc}")
                 marks = ()
             entries.append(OrderEntry(e.name, b.footprint_mm, marks, pose, lay.not_fit.get(e.name, "not placed"),
                                       fixed=b.fixed is not None))

@@ -1,13 +1,13 @@
 """The nominal marker positions of a block, in one place.
 
-The rule is the core's (``design_markers_mm`` of issue 14's marker calibration): the convex
-hull of the block's outline in xy, counter-clockwise from its vertex of smallest (x, y); of
-its vertices the three spanning the largest triangle (ties: the first in hull order); each
-moved ``inset_mm`` toward the hull's area centroid; labels M1, M2, M3 in hull order. The
-outline here is the core's footprint (:func:`olp_core.floor.layout.footprint_mm`, the hull of
-the same plate vertices, or weld points, the core's rule takes), so the markers are the same.
-When ``olp_core.floor.markers`` is public in the core, :func:`block_markers_mm` is the one
-place that calls it instead.
+:func:`block_markers_mm` is the core's ``olp_core.floor.markers.design_markers_mm`` (the
+markers the vision sensor looks for and the calibration fits). :func:`hull_markers_mm` is the
+same rule on a plain outline, for plain-typed callers (tests, benches): the convex hull of the
+outline, counter-clockwise from its vertex of smallest (x, y); of its vertices the three
+spanning the largest triangle (ties: the first in hull order); each moved ``inset_mm`` toward
+the hull's area centroid; labels M1, M2, M3 in hull order. On the core's footprint
+(:func:`olp_core.floor.layout.footprint_mm`, the hull of the same points) the two agree to
+1e-12 mm.
 """
 
 from __future__ import annotations
@@ -52,7 +52,10 @@ def hull_markers_mm(points, inset_mm: float = MARKER_INSET_MM) -> list[tuple[flo
     return out
 
 
-def block_markers_mm(block, footprint_mm) -> list[tuple[float, float]]:
-    """The nominal markers of an olp ``Block`` in {O}, mm, from its footprint (the hull of
-    its plates' vertices, or of its weld points), by the rule above."""
-    return hull_markers_mm(footprint_mm)
+def block_markers_mm(block) -> list[tuple[float, float]]:
+    """The nominal markers of an olp ``Block`` in {O}, mm (``design_markers_mm``).
+
+    :raises UserInputError: the block's outline has no area or is too small for markers."""
+    from olp_core.floor.markers import design_markers_mm
+
+    return [(float(x), float(y)) for x, y in design_markers_mm(block)]
