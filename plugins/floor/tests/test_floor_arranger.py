@@ -85,8 +85,10 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     assert fig["weld_mm_by_robot"].keys() == {"R1", "R2", "R3"}
     total = sum(fig["weld_mm_by_robot"].values())
     assert total == pytest.approx(44000.0)
-    # the most loaded robot can have no less than a third of the weld
-    assert max(fig["weld_mm_by_robot"].values()) >= total / 3 - 1e-6
+    # balanced within one 250 mm weld piece of an even split (measured: 14,750 / 14,750 / 14,500 mm);
+    # an area-only packer puts all four blocks in a row from x 0: R3 would get almost nothing
+    assert max(fig["weld_mm_by_robot"].values()) <= total / 3 + 250.0
+    assert fig["cycle_lower_bound_s"] == pytest.approx(total / 3 / 5.0)
     assert fig["cycle_s"] == pytest.approx(max(fig["weld_mm_by_robot"].values()) / 5.0)
     # 4 × 6 m² on 48 - 1 m²
     assert fig["utilisation_pct"] == pytest.approx(100 * 24 / 47, abs=1e-3)
