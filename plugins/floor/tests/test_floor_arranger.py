@@ -86,7 +86,6 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     total = sum(fig["weld_mm_by_robot"].values())
     assert total == pytest.approx(44000.0)
     # balanced within one 250 mm weld piece of an even split (measured: 14,750 / 14,750 / 14,500 mm);
-    # an area-only packer puts all four blocks in a row from x 0: R3 would get almost nothing
     assert max(fig["weld_mm_by_robot"].values()) <= total / 3 + 250.0
     assert fig["cycle_lower_bound_s"] == pytest.approx(total / 3 / 5.0)
     assert fig["cycle_s"] == pytest.approx(max(fig["weld_mm_by_robot"].values()) / 5.0)
