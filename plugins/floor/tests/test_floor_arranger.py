@@ -75,7 +75,8 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     # four 3,000 × 2,000 blocks; their weld: edges 10,000 mm each plus 0 / 1,000 / 1,000 / 2,000
     blocks = {"A": rect_welds(3000, 2000, 0), "B": rect_welds(3000, 2000, 1000),
               "C": rect_welds(3000, 2000, 1000), "D": rect_welds(3000, 2000, 2000)}
-    res = run(write_job(tmp_path, blocks), tmp_path / "out")
+    options = "{grid_mm: 100, margin_mm: 200, exact_limit_s: 2}"
+    res = run(write_job(tmp_path, blocks, options=options), tmp_path / "out")
     floor = res.state.block
     assert sorted(m.name for m in floor.members) == ["A", "B", "C", "D"] and floor.left_off == []
     assert {m.pose_source for m in floor.members} == {"arranged"}
@@ -84,8 +85,9 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     assert fig["weld_mm_by_robot"].keys() == {"R1", "R2", "R3"}
     total = sum(fig["weld_mm_by_robot"].values())
     assert total == pytest.approx(44000.0)
-    # the most loaded robot can have no less than a third of the weld
-    assert max(fig["weld_mm_by_robot"].values()) >= total / 3 - 1e-6
+    # balanced within one 250 mm weld piece of an even split (measured: 14,750 / 14,750 / 14,500 mm);
+    assert max(fig["weld_mm_by_robot"].values()) <= total / 3 + 250.0
+    assert fig["cycle_lower_bound_s"] == pytest.approx(total / 3 / 5.0)
     assert fig["cycle_s"] == pytest.approx(max(fig["weld_mm_by_robot"].values()) / 5.0)
     # 4 × 6 m² on 48 - 1 m²
     assert fig["utilisation_pct"] == pytest.approx(100 * 24 / 47, abs=1e-3)
@@ -99,7 +101,7 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     sections = {s["key"] if isinstance(s, dict) else s for s in res.summary.get("sections", {})}
     assert "packer" in sections and "floor" in sections
     # the same job again: the same floor, the same work order bytes
-    res2 = run(write_job(tmp_path, blocks), tmp_path / "out2")
+    res2 = run(write_job(tmp_path, blocks, options=options), tmp_path / "out2")
     assert res2.state.block.model_dump_json() == floor.model_dump_json()
     for f in fig["files"]:
         assert (tmp_path / "out2" / f).read_bytes() == (out / f).read_bytes()
@@ -149,3 +151,42 @@ def test_bad_options_exit_2_with_one_line(tmp_path, options, expected):
     assert getattr(err.value, "exit_code", None) == 2
     text = str(err.value)
     assert "\n" not in text and expected in text and "arrange" in text, text
+
+
+def test_bad_options_on_the_command_line_exit_2_with_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from olp_core.cli import build_app
+
+    wld = Path(__file__).resolve().parents[3] / "data" / "fr65" / "FR65-74sl.wld"
+    job = tmp_path / "job.yaml"
+    job.write_text(JOB.replace("use: toy", "use: tribon").format(
+        blocks=f"      - {{name: A, input: {wld}}}\n      - {{name: B, input: {wld}}}",
+        options="{grid_mm: 100, margin_mm: 150}").replace("toy-arm", "dsme_gantry_robot"))
+    res = CliRunner().invoke(build_app(), ["run", str(job), "--out", str(tmp_path / "out")])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "margin_mm (150) must be a multiple of grid_mm (100)" in lines[0], res.output
+    assert "Traceback" not in res.output and not (tmp_path / "out").exists()
+
+
+def test_weld_pieces_follow_lines_and_arcs_and_keep_their_length():
+    from olp_core.domain import Block, Joint, Segment, Weld
+
+    from olp_floor.arranger import weld_pieces
+
+    arc = Segment(start=(1000.0, 0.0, 0.0), mid=(0.0, 1000.0, 0.0), end=(-1000.0, 0.0, 0.0))  # half circle r 1 m
+    line = Segment(start=(0.0, 0.0, 0.0), end=(1000.0, 0.0, 0.0))
+    welds = [Weld(id="W1", joint="J1", position="H", torch=(0, 0, -1), segments=[line]),
+             Weld(id="W2", joint="J1", position="H", torch=(0, 0, -1), segments=[arc])]
+    block = Block(name="b", joints=[Joint(id="J1", part_a="A", part_b="B", thickness_a_mm=10, thickness_b_mm=10,
+                                          welds=welds)])
+    pieces = weld_pieces(block, 250.0)
+    line_pieces = pieces[:4]
+    assert [(p.x_mm, p.length_mm) for p in line_pieces] == [(125.0, 250.0), (375.0, 250.0), (625.0, 250.0),
+                                                            (875.0, 250.0)]
+    # the arc: two chords of 1,414 mm, 6 pieces each, lengths scaled to the arc's π × 1,000 mm
+    arc_pieces = pieces[4:]
+    assert len(arc_pieces) == 12
+    assert sum(p.length_mm for p in arc_pieces) == pytest.approx(3141.5927, abs=1e-3)
+    assert arc_pieces[0].x_mm == pytest.approx(1000.0 - 1000.0 / 12) and arc_pieces[0].y_mm == pytest.approx(1000 / 12)
