@@ -5,7 +5,8 @@ submitted to ``distributed.Client(ADDRESS)``; the workers need olp and its plugi
 the job files and output folders on a shared file system (the paths sent are absolute). A task
 whose workers died (``KilledWorker``) or that raised fails its job; the others go on. Ctrl-C
 cancels the tasks not finished (one already running in a worker thread ends on its own: its
-output folder complete or absent, :func:`olp_core.outdir.staged_output`). Needs the ``batch`` extra (``pip install 'olp-core[batch]'``).
+output folder complete or absent, :func:`olp_core.outdir.staged_output`). Needs the ``batch``
+extra (``pip install 'olp-core[batch]'``).
 """
 
 from __future__ import annotations

@@ -20,6 +20,13 @@ PANELS = Path(__file__).resolve().parents[3] / "data" / "panels"
 runner = CliRunner()
 
 
+def tribon_only():
+    """The core's built-ins and this plugin (nothing else installed is loaded)."""
+    import olp_tribon.plugin
+
+    return load_plugins(entry_points=False, extra=[("tribon", olp_tribon.plugin)])
+
+
 def read(wld: Path, tmp_path: Path):
     reader = TribonReader(TribonReader.Options(geometry=wld.with_suffix(".wrl").name, strict_lengths=True))
     ctx = StageContext(cell=Cell(robots=[RobotMount(name="r1", model="any")]), out_dir=tmp_path / "out")
@@ -60,7 +67,7 @@ def test_a_generated_panel_reads_back_as_asked(tmp_path, length, width, n, m, we
 
 
 def test_the_committed_panels_are_what_the_command_writes(tmp_path):
-    app = build_app(lambda: load_plugins(strict=False))
+    app = build_app(tribon_only)
     for args in (["--length-mm", "6000", "--width-mm", "3000", "--name", "P1"],
                  ["--length-mm", "4800", "--width-mm", "2400", "--name", "P2"]):
         res = runner.invoke(app, ["tribon", "synth", *args, "--longitudinals", "4", "--webs", "3",
@@ -72,7 +79,7 @@ def test_the_committed_panels_are_what_the_command_writes(tmp_path):
 
 
 def test_an_impossible_panel_is_one_line_exit_2(tmp_path):
-    app = build_app(lambda: load_plugins(strict=False))
+    app = build_app(tribon_only)
     res = runner.invoke(app, ["tribon", "synth", "--width-mm", "300", "--longitudinals", "4", "-o", str(tmp_path)])
     assert res.exit_code == 2
     assert res.stderr.strip() == "error: stiffened panel 'PANEL': 4 longitudinals do not fit across 300.0 mm"
