@@ -37,6 +37,8 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.commands",  # command_group, exit_with_error
     "olp_core.jobs",  # load_job: a command that reads a job's cell
     "olp_core.plugins",  # load_plugins: a command that needs the registry (robot models)
+    "olp_core.runner",  # run_job, default_output: a command that runs a job it was given (olp studio JOB)
+    "olp_core.artifacts",  # load_artifact, artifact_path, artifact_model: reading a finished run (olp studio)
     # geometry
     "olp_core.geometry.arcs",
     "olp_core.geometry.raycast",
@@ -58,6 +60,9 @@ PUBLIC_MODULES: tuple[str, ...] = (
     "olp_core.motion.profiles",
     "olp_core.motion.trajectory",
     "olp_core.simulate",
+    # operator edits (docs/overrides.md): the studio edits a seam, re-checks it, saves the edit
+    "olp_core.overrides",  # SeamEdit, load_overrides, edited_seam, save_override: the overrides file
+    "olp_core.recheck",  # recheck_seam, load_run, SeamRecheck: one seam re-verified as the planner does
     # sequencing helpers
     "olp_core.sequencing.costs",
     "olp_core.sequencing.zones",
