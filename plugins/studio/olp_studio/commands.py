@@ -2,6 +2,7 @@
 
     olp studio OUTDIR|JOB [--port N] [--host 127.0.0.1] [--job JOB]
     olp studio export OUTDIR|JOB -o replay.html [--max-frames N]
+    olp studio designate IMAGE -o clicks.csv [--port N]   (olp_studio.designate_commands)
 
 The command only parses its arguments; :mod:`olp_studio.state` reads the run,
 :mod:`olp_studio.app` serves it.
@@ -22,7 +23,11 @@ TARGET is a run's output folder, or a job file (.yaml): then its default output 
 --allow-issues) only when that folder holds no finished run.
 
 `olp studio export TARGET -o replay.html` writes the standalone HTML replay instead: one
-file, no server, opens from disk with no network."""
+file, no server, opens from disk with no network.
+
+`olp studio designate IMAGE -o clicks.csv` serves a camera image on which the operator clicks
+targets in order and the polygon; Save writes the CSM designation file (the click order is
+the report's user order)."""
 
 
 def studio(target: str = typer.Argument(..., metavar="OUTDIR|JOB|export", help="a run's output folder or a job "
@@ -40,6 +45,11 @@ def studio(target: str = typer.Argument(..., metavar="OUTDIR|JOB|export", help="
     from olp_core.errors import OlpError, UserInputError
 
     try:
+        if target == "designate":
+            from olp_studio.designate_commands import designate
+
+            designate(export_target, out, host, port)
+            return
         if target == "export":
             if export_target is None or out is None:
                 raise UserInputError("olp studio export: expected `olp studio export OUTDIR|JOB -o replay.html`")

@@ -13,10 +13,7 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 import socket
-import subprocess
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -244,15 +241,3 @@ def wait_until(cond, what: str, timeout_s: float = 20.0) -> None:
 def wait():
     """``wait(cond, what)``: poll a Python-side condition (a callback has run)."""
     return wait_until
-
-
-@pytest.fixture(scope="session")
-def spot21_out(tmp_path_factory) -> Path:
-    """A small run output (jobs/spot21.yaml, ~30 s), made once per session."""
-    out = tmp_path_factory.mktemp("studio_e2e") / "spot21"
-    olp = shutil.which("olp") or str(Path(sys.executable).with_name("olp"))
-    t0 = time.monotonic()
-    proc = subprocess.run([olp, "run", str(REPO / "jobs" / "spot21.yaml"), "--out", str(out)],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, f"olp run spot21 failed ({time.monotonic() - t0:.0f} s): {proc.stderr[-2000:]}"
-    return out
