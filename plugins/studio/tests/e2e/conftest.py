@@ -159,6 +159,21 @@ def screenshot_array(pg) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(pg.screenshot())).convert("RGB"), dtype=np.uint8)
 
 
+def stable_screenshot(pg, max_s: float = 90.0, gap_ms: int = 700) -> np.ndarray:
+    """A screenshot once two taken ``gap_ms`` apart are identical: the scene has finished
+    loading (environment map, labels fade in over several frames on the software renderer)."""
+    t0 = time.monotonic()
+    last = screenshot_array(pg)
+    while True:
+        pg.wait_for_timeout(gap_ms)
+        shot = screenshot_array(pg)
+        if np.array_equal(shot, last):
+            return shot
+        if time.monotonic() - t0 > max_s:
+            raise AssertionError(f"the page did not settle within {max_s:g} s (still changing)")
+        last = shot
+
+
 def pixel_diff(a: np.ndarray, b: np.ndarray) -> float:
     """Normalised pixel difference of two same-size RGB images: 0 identical, 1 all opposite."""
     if a.shape != b.shape:
@@ -171,7 +186,7 @@ def compare_with_baseline(pg, name: str, out_dir: Path) -> float:
     OLP_E2E_UPDATE_BASELINES is set); the diff, after asserting it is within DIFF_LIMIT."""
     from PIL import Image
 
-    shot = screenshot_array(pg)
+    shot = stable_screenshot(pg)
     base = BASELINES / f"{name}.png"
     if UPDATE_BASELINES or not base.is_file():
         if not UPDATE_BASELINES and os.environ.get("CI"):
@@ -203,6 +218,9 @@ class Ui:
 
     def shot(self) -> np.ndarray:
         return screenshot_array(self.page)
+
+    def stable_shot(self) -> np.ndarray:
+        return stable_screenshot(self.page)
 
     def compare(self, name: str) -> float:
         return compare_with_baseline(self.page, name, self.out_dir)
