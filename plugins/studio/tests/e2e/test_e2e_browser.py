@@ -15,8 +15,9 @@ def test_webgl_is_present_on_the_software_renderer(server, ui):
     renderer = ui.webgl_renderer()
     assert renderer, "no WebGL context in headless chromium: the studio cannot render (check the launch flags)"
     assert "SwiftShader" in renderer or "ANGLE" in renderer, f"unexpected WebGL renderer {renderer!r}"
-    # the viewer's own canvas draws: the red sphere is on the screen
-    shot = ui.shot().astype(int)
+    # the viewer's own canvas draws: the red sphere is on the screen (once the page is still:
+    # the scene's lighting arrives over the first frames)
+    shot = ui.stable_shot().astype(int)
     red = (shot[..., 0] - shot[..., 1] > 80) & (shot[..., 0] - shot[..., 2] > 80)
     assert red.sum() > 500, f"the viewer drew no red sphere ({int(red.sum())} red pixels)"
     assert ui.blocked == [], f"non-local requests: {ui.blocked}"
