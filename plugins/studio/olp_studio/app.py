@@ -13,6 +13,7 @@ from __future__ import annotations
 import io
 import threading
 import time
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -27,8 +28,8 @@ if TYPE_CHECKING:
 
 POINT_AXES_M = 0.06
 """Length of a teaching point's axes in the scene, m."""
-JOG_STEPS = (0.1, 1.0, 5.0, 10.0)
-"""The jog steps offered, deg or mm per press (a held button repeats at 10 Hz)."""
+JOG_STEPS = (0.1, 1.0, 5.0, 10.0, 50.0, 100.0)
+"""The jog steps offered, deg or mm per press (a held button repeats at 10 Hz; 100 mm for a gantry)."""
 
 
 def _rgb255(rgb) -> tuple[int, int, int]:
@@ -88,21 +89,34 @@ class RobotNode:
         self.tcp.wxyz, self.tcp.position = _wxyz(t), t[:3, 3] / 1000.0
 
 
-def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple[dict[str, RobotNode], Any]:
+@dataclass
+class SceneNodes:
+    """What :func:`build_scene` made: the robots, the teaching points' handle (None without
+    points) and the seam labels."""
+
+    robots: dict[str, RobotNode]
+    points: Any
+    labels: list[Any]
+
+
+def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> SceneNodes:
     """The 3D scene (shared by the live studio and the HTML replay): floor grid, block, seams
-    with their order labels, teaching points as clickable axes, robots. Returns the robots'
-    nodes and the teaching points' handle (None without points)."""
+    with their order labels, teaching points as clickable axes, robots."""
     server.scene.set_up_direction("+z")
     mesh = state.block_mesh_m()
     lo, hi = _bounds_m(state, mesh)
     span = float(max(hi[0] - lo[0], hi[1] - lo[1], 2.0))
     centre = (lo + hi) / 2.0
+    height = float(max(hi[2], 1.0))
+    server.initial_camera.look_at = (float(centre[0]), float(centre[1]), float(centre[2]))
+    server.initial_camera.position = (float(centre[0]) + 0.55 * span, float(centre[1]) - 0.75 * span,
+                                      float(centre[2]) + 0.45 * span + 0.5 * height)
     server.scene.add_grid("/floor", width=span * 1.6, height=span * 1.6, cell_size=0.5, section_size=1.0,
                           position=(float(centre[0]), float(centre[1]), 0.0))
     if mesh is not None:
         mesh.visual.face_colors = np.tile(np.array([158, 168, 184, 255], np.uint8), (len(mesh.faces), 1))
         server.scene.add_mesh_trimesh("/block", mesh)
-    segs, cols = [], []
+    segs, cols, labels = [], [], []
     for s in state.seam_views:
         p = s.path_mm / 1000.0
         if len(p) >= 2:
@@ -110,8 +124,8 @@ def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple
             cols.extend([[_rgb255(s.rgb)] * 2] * (len(p) - 1))
         if len(p):
             mid = p[len(p) // 2]
-            server.scene.add_label(f"/seams/labels/{_node(s.id)}", s.label, position=tuple(mid + [0, 0, 0.03]),
-                                   font_screen_scale=0.7)
+            labels.append(server.scene.add_label(f"/seams/labels/{_node(s.id)}", s.label,
+                                                 position=tuple(mid + [0, 0, 0.03]), font_screen_scale=0.6))
     if segs:
         server.scene.add_line_segments("/seams/lines", np.asarray(segs, np.float32), np.asarray(cols, np.uint8),
                                        thickness=6.0, thickness_units="screen")
@@ -126,7 +140,7 @@ def build_scene(server, state: "StudioState", points: list[TeachPoint]) -> tuple
         poses = np.array([pose_of_point(_P(p)) for p in points])
         handle = server.scene.add_batched_axes("/points", np.array([_wxyz(t) for t in poses]), poses[:, :3, 3] / 1000.0,
                                       axes_length=POINT_AXES_M, axes_radius=POINT_AXES_M / 12.0)
-    return {r.name: RobotNode(server, r) for r in state.robots}, handle
+    return SceneNodes({r.name: RobotNode(server, r) for r in state.robots}, handle, labels)
 
 
 def _bounds_m(state: "StudioState", mesh) -> tuple[np.ndarray, np.ndarray]:
@@ -154,7 +168,8 @@ class StudioApp:
         self.lock = threading.RLock()
         self._syncing = False
         self._stop = threading.Event()
-        self.nodes, self.points_handle = build_scene(self.server, state, self.points)
+        self.scene_nodes = build_scene(self.server, state, self.points)
+        self.nodes, self.points_handle = self.scene_nodes.robots, self.scene_nodes.points
         self.joggers = {r.name: Jogger(r.solver, r.controller_at(0), state.world_object_mm) for r in state.robots}
         self.selected_point: TeachPoint | None = None
         self.frames_shown = 0
@@ -186,15 +201,21 @@ class StudioApp:
             back, fwd = gui.add_button("step back"), gui.add_button("step forward")
             self.speed = gui.add_dropdown("speed", tuple(f"{s:g}x" for s in SPEEDS), initial_value="1x")
             self.readout = gui.add_markdown(self._readout_text())
+            self.labels_on = gui.add_checkbox("seam labels", True)
             sources = "\n\n".join(f"**{r.name}**: {r.trace_source}" for r in st.robots)
             gui.add_markdown(sources)
         self.time_slider.on_update(lambda _: self._on_time())
         self.play_button.on_click(lambda _: self._on_play())
+        self.labels_on.on_update(lambda _: self._show_labels(bool(self.labels_on.value)))
         back.on_click(lambda _: self._step(-1))
         fwd.on_click(lambda _: self._step(1))
         self.speed.on_update(lambda _: self.clock.set_speed(float(self.speed.value.rstrip("x"))))
         with tabs.add_tab("Teaching point"):
+            pose_here = gui.add_button("pose the robot at this point")
+            go_seam = gui.add_button("go to this seam in the trace")
             self.point_panel = gui.add_markdown("Click a teaching point (the small axes on the seams).")
+        pose_here.on_click(lambda _: self.pose_at_point())
+        go_seam.on_click(lambda _: self.go_to_seam())
         with tabs.add_tab("Jog"):
             self._jog_gui()
         with tabs.add_tab("Edit"):
@@ -235,7 +256,7 @@ class StudioApp:
                     b = gui.add_button(f"{axis}{'-' if sign < 0 else '+'}")
                     b.on_hold(lambda _e, kk=k, sg=sign: self._cartesian_jog(kk, sg), callback_hz=10.0)
         self.jog_robot.on_update(lambda _: self._on_jog_robot())
-        self.jog_frame.on_update(lambda _: self._place_gizmo())
+        self.jog_frame.on_update(lambda _: self._on_jog_frame())
         self.gizmo_on.on_update(lambda _: self._place_gizmo())
         self.gizmo = None
         self._update_jog_readout(self.joggers[names[0]].set_joint(0, self.joggers[names[0]].q[0]))
@@ -340,7 +361,9 @@ class StudioApp:
     # ------------------------------------------------------------------ playback
     def _readout_text(self) -> str:
         cycles = ", ".join(f"{r.name} {r.cycle_time_s:.2f} s" for r in self.state.robots if r.cycle_time_s is not None)
-        return f"**time**: {self.clock.readout()}\n\n**cycle time**: {cycles or 'not known'}"
+        k = self.clock.index
+        doing = ", ".join(f"{r.name} {r.activity_at(k)}" for r in self.state.robots)
+        return f"**time**: {self.clock.readout()}\n\n**now**: {doing}\n\n**cycle time**: {cycles or 'not known'}"
 
     def show_sample(self, k: int, *, full: bool = True) -> None:
         """Every robot at trace sample ``k``. ``full``: also the TCP frames, the joint sliders
@@ -370,6 +393,10 @@ class StudioApp:
         if not playing:
             self.show_sample(self.clock.index)
 
+    def _show_labels(self, on: bool) -> None:
+        for h in self.scene_nodes.labels:
+            h.visible = on
+
     def _step(self, n: int) -> None:
         with self.lock:
             k = self.clock.step(n)
@@ -385,12 +412,13 @@ class StudioApp:
             self._syncing = False
 
     def _play_loop(self) -> None:
-        """Advance the clock every 16 ms of wall time while playing and show the sample it
-        reaches (a slow frame skips samples: playback keeps true time). When playback stops,
+        """Advance the clock every 16 ms of wall time (the wait shortened by the time the last
+        frame took) while playing and show the sample it reaches (a slow frame skips samples:
+        playback keeps true time). When playback stops,
         the last sample is shown in full (TCP frames, sliders, joggers)."""
         last = time.perf_counter()
         shown = -1
-        while not self._stop.wait(self.clock.dt_s):
+        while not self._stop.wait(max(0.0, self.clock.dt_s - (time.perf_counter() - last))):
             now = time.perf_counter()
             with self.lock:
                 was = self.clock.playing
@@ -426,6 +454,38 @@ class StudioApp:
         self.edit_target.content = f"**editing**: {p.key} ({what})"
         return p
 
+    def pose_at_point(self) -> bool:
+        """Put the selected point's robot at the point's joint values (pauses playback; the
+        jog continues from there). False when no point is selected or it has no IK solution."""
+        p = self.selected_point
+        if p is None or p.joints is None or p.robot not in self.joggers:
+            return False
+        with self.lock:
+            jg = self.joggers[p.robot]
+            jg.q = np.asarray(p.joints, float).copy()
+            self.jog_robot.value = p.robot
+            self._after_jog(p.robot, jg.set_joint(0, jg.q[0]))
+        return True
+
+    def go_to_seam(self) -> int | None:
+        """Scrub playback to the first sample of the selected point's seam (paused); the
+        sample, or None when the trace names no seams (a controller's trace)."""
+        p = self.selected_point
+        if p is None or p.robot is None:
+            return None
+        k = self.state.robot(p.robot).first_sample_of(p.seam)
+        if k is None:
+            self.point_panel.content = (panel.point_markdown(p) + "\n\n*the trace played names no seams "
+                                        "(a controller's trace): scrub by time*")
+            return None
+        with self.lock:
+            self.clock.pause()
+            self.play_button.label = "Play"
+            self.clock.seek_index(k)
+            self._set_time_slider()
+        self.show_sample(k)
+        return k
+
     # ------------------------------------------------------------------ jog
     def _robot(self) -> str:
         return str(self.jog_robot.value)
@@ -433,6 +493,13 @@ class StudioApp:
     def _on_jog_robot(self) -> None:
         for name, folder in self.jog_folders.items():
             folder.visible = name == self._robot()
+        self._on_jog_frame()
+
+    def _on_jog_frame(self) -> None:
+        """The readout in the new frame (or of the new robot), the gizmo's axes turned to it."""
+        with self.lock:
+            jg = self.joggers[self._robot()]
+            self._update_jog_readout(jg.set_joint(0, jg.q[0]))
         self._place_gizmo()
 
     def _sync_sliders(self) -> None:
@@ -531,7 +598,7 @@ def export_html(state: "StudioState", *, max_frames: int = 2000, host: str = "12
     server = viser.ViserServer(host=host, port=port, verbose=False)
     try:
         points = teaching_points(state, solve=False)
-        nodes, _ = build_scene(server, state, points)
+        nodes = build_scene(server, state, points).robots
         stride = max(1, -(-state.samples // max_frames))
         frames = list(range(0, state.samples, stride)) or [0]
         if frames[-1] != max(state.samples - 1, 0):
