@@ -105,7 +105,8 @@ def floor_problem(cad: "BlockSet", ctx: "StageContext", opts: PackerOptions):
     e = opts.edge_mm
     if 2 * e >= min(fl.x_mm[1] - fl.x_mm[0], fl.y_mm[1] - fl.y_mm[0]):
         raise UserInputError(f"packer option edge_mm ({e:g} mm) leaves no floor to pack on")
-    return FloorProblem(floor=Rect(fl.x_mm[0] + e, fl.y_mm[0] + e, fl.x_mm[1] - e, fl.y_mm[1] - e), blocks=tuple(blocks),
+    inner = Rect(fl.x_mm[0] + e, fl.y_mm[0] + e, fl.x_mm[1] - e, fl.y_mm[1] - e)
+    return FloorProblem(floor=inner, blocks=tuple(blocks),
                         zones=zones, keep_outs=keep, rotation=opts.rotation, margin_mm=opts.margin_mm,
                         grid_mm=opts.grid_mm, speed_mm_s=opts.speed_mm_s)
 
