@@ -180,7 +180,9 @@ class _Run:
 
             o = StandardPlanner.Options()
         self.options = o
-        self.block = _artifact(self.out_dir, "read")
+        from olp_core.pipeline import producer_of
+
+        self.block = _artifact(self.out_dir, producer_of("block").name)  # the arrange stage's: the block as placed
         self.seams = _artifact(self.out_dir, "classify")
         self.sequence = _artifact(self.out_dir, "sequence")
         self.plan = _artifact(self.out_dir, "plan")

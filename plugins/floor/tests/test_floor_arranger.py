@@ -75,7 +75,7 @@ def test_packer_arranges_four_blocks_balanced_and_writes_the_work_order(tmp_path
     # four 3,000 × 2,000 blocks; their weld: edges 10,000 mm each plus 0 / 1,000 / 1,000 / 2,000
     blocks = {"A": rect_welds(3000, 2000, 0), "B": rect_welds(3000, 2000, 1000),
               "C": rect_welds(3000, 2000, 1000), "D": rect_welds(3000, 2000, 2000)}
-    options = "{grid_mm: 100, margin_mm: 200, exact_limit_s: 2}"
+    options = "{grid_mm: 100, margin_mm: 200, edge_mm: 0, exact_limit_s: 2}"
     res = run(write_job(tmp_path, blocks, options=options), tmp_path / "out")
     floor = res.state.block
     assert sorted(m.name for m in floor.members) == ["A", "B", "C", "D"] and floor.left_off == []

@@ -204,7 +204,7 @@ class StudioState:
         job_path = _job_path(outdir, summary, job)
         loaded = load_job(job_path)
         cell = loaded.job.cell
-        arts = {stage: _artifact(outdir, stage) for stage in ("read", "classify", "sequence", "plan", "check", "link")}
+        arts = {stage: _artifact(outdir, stage) for stage in ("arrange", "classify", "sequence", "plan", "check", "link")}
         registry = load_plugins().registry
         warnings = [f"run: {w}" for w in summary.get("warnings", [])]
         for reason in (summary.get("problems") or {}).get("reasons", []):
@@ -213,7 +213,7 @@ class StudioState:
                   for i, mount in enumerate(cell.robots)]
         seam_views = _seam_views(arts["classify"], arts["sequence"], arts["plan"], summary,
                                  [r.name for r in robots])
-        state = cls(outdir=outdir, job=summary.get("job", loaded.job.name), cell=cell, block=arts["read"],
+        state = cls(outdir=outdir, job=summary.get("job", loaded.job.name), cell=cell, block=arts["arrange"],
                     seams=arts["classify"], sequence=arts["sequence"], plan=arts["plan"], check=arts["check"],
                     link=arts["link"], robots=robots, seam_views=seam_views, summary=summary, warnings=warnings,
                     job_file=job_path)
