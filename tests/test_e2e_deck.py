@@ -13,7 +13,7 @@ from olp_core.cli import build_app
 
 ROOT = Path(__file__).resolve().parents[1]
 JOB = ROOT / "jobs" / "deck.yaml"
-STAGES = ["read", "classify", "sequence", "plan", "check", "write", "link", "scene"]
+STAGES = ["read", "arrange", "classify", "sequence", "plan", "check", "write", "link", "scene"]
 
 
 @pytest.fixture(scope="module")

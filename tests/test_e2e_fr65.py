@@ -68,10 +68,10 @@ def test_fr65_writes_programs_artifacts_and_summary(fr65_run):
     assert sum(summary["seams"]["by_class"].values()) == 145
     assert set(summary["seams"]["by_class"]) == {"horizontal_line", "horizontal_curve", "vertical_line",
                                                  "scallop", "hole"}
-    assert [s["stage"] for s in summary["stages"]] == ["read", "classify", "sequence", "plan", "check", "write",
-                                                        "link", "scene"]
+    assert [s["stage"] for s in summary["stages"]] == ["read", "arrange", "classify", "sequence", "plan", "check",
+                                                        "write", "link", "scene"]
     assert (out / "summary.json").is_file()
-    for stage in ("read", "classify", "sequence", "plan", "check", "write", "link", "scene"):
+    for stage in ("read", "arrange", "classify", "sequence", "plan", "check", "write", "link", "scene"):
         assert (out / "artifacts" / f"{stage}.json").is_file()
     pgms = [p for p in summary["programs"] if p.endswith(".pgm")]
     assert len(pgms) == 3  # one program triple per robot
