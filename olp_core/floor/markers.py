@@ -28,6 +28,7 @@ from pydantic import BaseModel, ConfigDict
 
 from olp_core.domain.cell import Placement
 from olp_core.errors import UserInputError
+from olp_core.floor.layout import convex_hull_xy  # one hull for footprints and markers
 from olp_core.floor.marker_file import (MARKER_COLUMNS, MARKER_LABELS, MAX_MARKER_FILE_BYTES, MarkerFileError,
                                         MarkerReading, marker_file_text, parse_marker_text, read_marker_file)
 
@@ -53,40 +54,6 @@ def _outline_points(block: "Block") -> np.ndarray:
             for s in w.segments:
                 pts.extend(p[:2] for p in (s.start, s.mid, s.end) if p is not None)
     return np.asarray(pts, dtype=float).reshape(-1, 2)
-
-
-def convex_hull_xy(points) -> np.ndarray:
-    """The convex hull of 2-D points, counter-clockwise, starting at the point of smallest
-    (x, y); collinear points on an edge are dropped (Andrew's monotone chain).
-
-    Parameters
-    ----------
-    points : array_like, shape (n, 2)
-        mm.
-
-    Returns
-    -------
-    numpy.ndarray, shape (h, 2)
-        The hull's vertices, mm (h ≥ 1; fewer than 3 when the points are collinear).
-    """
-    pts = sorted({(float(x), float(y)) for x, y in np.asarray(points, dtype=float).reshape(-1, 2)})
-    if len(pts) <= 2:
-        return np.asarray(pts, dtype=float).reshape(-1, 2)
-
-    def cross(o, a, b) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple[float, float]] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
-            upper.pop()
-        upper.append(p)
-    return np.asarray(lower[:-1] + upper[:-1], dtype=float)
 
 
 def _polygon_centroid(poly: np.ndarray) -> np.ndarray:
