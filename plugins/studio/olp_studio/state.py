@@ -204,7 +204,8 @@ class StudioState:
         job_path = _job_path(outdir, summary, job)
         loaded = load_job(job_path)
         cell = loaded.job.cell
-        arts = {stage: _artifact(outdir, stage) for stage in ("arrange", "classify", "sequence", "plan", "check", "link")}
+        stages = ("arrange", "classify", "sequence", "plan", "check", "link")  # arrange: the block as placed
+        arts = {stage: _artifact(outdir, stage) for stage in stages}
         registry = load_plugins().registry
         warnings = [f"run: {w}" for w in summary.get("warnings", [])]
         for reason in (summary.get("problems") or {}).get("reasons", []):
