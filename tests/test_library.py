@@ -378,3 +378,51 @@ def test_each_member_of_a_floor_is_looked_up_on_its_own(tmp_path):
     uses = library_uses(looks, first, 16.0, {"C": 3})
     assert [(u.block, u.kept_first, u.plan_s, u.stored_plan_s, u.saved_s, u.stored) for u in uses] == [
         ("A2", 1, 7.0, 30.0, 23.0, False), ("B", 0, 7.0, 30.0, 23.0, False), ("C", 0, 2.0, None, None, True)]
+
+
+FLOOR = """\
+name: floor2
+seed: 3
+cell:
+  robots:
+    - name: R1
+      model: toy-arm
+stages:
+  - stage: read
+    use: toy
+    blocks:
+      - {name: A, input: a.toy, placement: {x_mm: 0.0, y_mm: 0.0}}
+      - {name: B, input: b.toy, placement: {x_mm: 3000.0, y_mm: 0.0, rz_deg: 90.0}}
+  - stage: classify
+    use: toy
+  - stage: sequence
+    use: as-read
+  - stage: plan
+    use: standard
+    options: {verify: true, library: programs.sqlite, torch_window: {max_variants: 2, trim_mm: []}}
+  - stage: write
+    use: toy
+"""
+
+
+def test_a_floor_stores_and_reuses_each_of_its_blocks_on_its_own(tmp_path):
+    import json
+
+    from olp_core.jobs import load_job
+    from olp_core.runner import run_job
+    from olp_core.testing import TOY_CAD, toy_plugins
+
+    for name in ("a.toy", "b.toy"):
+        (tmp_path / name).write_text(TOY_CAD)
+    job = tmp_path / "job.yaml"
+    job.write_text(FLOOR)
+
+    def library_rows(out: str):
+        run_job(load_job(job), toy_plugins(), out=tmp_path / out, allow_issues=True)
+        sec = json.loads((tmp_path / out / "summary.json").read_text())["sections"]["library"]
+        return [(b["block"], b["reuse"], b["seams"], b["stored"]) for b in sec["blocks"]]
+
+    # the blocks of the floor, not the floor: each looked up and stored under its own name
+    assert library_rows("one") == [("A", "new", 2, True), ("B", "new", 2, True)]
+    # the next day: each block is the one stored (B turned 90 degrees and 3 m away is the same block)
+    assert library_rows("two") == [("A", "exact", 2, False), ("B", "exact", 2, False)]

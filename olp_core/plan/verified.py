@@ -160,7 +160,13 @@ def _library(block: "Block", seams: "SeamSet", ctx: "StageContext", o: "Standard
     lib = ProgramLibrary(library_url(o.library, ctx.job_dir))
     models = sorted({r.model for r in ctx.cell.robots})
     ch = context_hash(ctx.cell, o, block, models)
-    members = [(block.name, sorted({s.id.split("/", 1)[0] for s in seams.seams}))]  # one member: the block
+    welds = sorted({s.id.split("/", 1)[0] for s in seams.seams})
+    if block.members:  # a floor: each block is looked up (and stored) on its own, by its ids ``NAME.ID``
+        from olp_core.floor.merge import member_id
+
+        members = [(m.name, [w for w in welds if w.startswith(member_id(m.name, ""))]) for m in block.members]
+    else:
+        members = [(block.name, welds)]  # one member: the block
     looks = look_up(lib, members, seams.seams, ch)
     lib.engine.dispose()  # no connection is inherited by the planner's forked workers; the store opens its own
     for x in looks:
