@@ -380,7 +380,7 @@ def test_each_member_of_a_floor_is_looked_up_on_its_own(tmp_path):
         ("A2", 1, 7.0, 30.0, 23.0, False), ("B", 0, 7.0, 30.0, 23.0, False), ("C", 0, 2.0, None, None, True)]
 
 
-FLOOR = """\
+FLOOR_JOB = """\
 name: floor2
 seed: 3
 cell:
@@ -415,7 +415,7 @@ def test_a_floor_stores_and_reuses_each_of_its_blocks_on_its_own(tmp_path):
     for name in ("a.toy", "b.toy"):
         (tmp_path / name).write_text(TOY_CAD)
     job = tmp_path / "job.yaml"
-    job.write_text(FLOOR)
+    job.write_text(FLOOR_JOB)
 
     def library_rows(out: str):
         run_job(load_job(job), toy_plugins(), out=tmp_path / out, allow_issues=True)
