@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from olp_core.domain.cell import Cell, Placement
 from olp_core.domain.floor import BLOCK_NAME_PATTERN
-from olp_core.errors import JobFileError
+from olp_core.errors import JobFileError, UserInputError
 from olp_core.pipeline import stage_names
 
 IMPLIED_ARRANGER = "as-given"
@@ -268,43 +268,53 @@ def format_loc(loc: tuple) -> str:
     return out or "(top)"
 
 
-def load_job(path: str | Path) -> LoadedJob:
-    """Read and validate a job file (structure only; options are validated against
-    the registry by :func:`olp_core.validate.validate_job`).
-
-    Raises :class:`JobFileError` naming the file, the line and the key path.
-    """
+def read_yaml_file(path: Path, *, what: str, missing: str,
+                   error: type[UserInputError] = JobFileError) -> tuple[Any, dict[tuple, int]]:
+    """The data of the YAML file ``path`` and its line map (key path → line), read with the
+    job loader's protections: a regular file of at most ``MAX_JOB_BYTES`` (``what`` names it
+    in the refusal), UTF-8, a bounded node count and depth, no duplicate keys, no non-finite
+    numbers. Every refusal is one ``error`` naming the file (and the line where known);
+    ``missing`` is the message for a file that does not exist."""
     from olp_core.limits import MAX_JOB_BYTES, regular_file_bytes
 
-    path = Path(path)
     if not path.exists() and not path.is_symlink():
-        raise JobFileError("job file not found", path=path)
+        raise error(missing, path=path)
     # a folder, a FIFO or a device (/dev/zero) is named and never opened; a huge file is refused unread
-    raw = regular_file_bytes(path, max_bytes=MAX_JOB_BYTES, what="a job file (YAML)", error=JobFileError)
+    raw = regular_file_bytes(path, max_bytes=MAX_JOB_BYTES, what=what, error=error)
     try:
         text = raw.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise JobFileError(f"byte 0x{raw[exc.start]:02x} is not UTF-8: expected a UTF-8 text file", path=path,
-                           line=line, column=column) from None
+        raise error(f"byte 0x{raw[exc.start]:02x} is not UTF-8: expected a UTF-8 text file", path=path,
+                    line=line, column=column) from None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         if node is not None:
             _check_nodes(node, path)
         data = yaml.safe_load(text)
     except RecursionError:
-        raise JobFileError(f"nested too deeply: expected at most {MAX_YAML_DEPTH} levels", path=path) from None
+        raise error(f"nested too deeply: expected at most {MAX_YAML_DEPTH} levels", path=path) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else None
         col = mark.column + 1 if mark else None
-        raise JobFileError(f"invalid YAML: {exc.problem or exc.context}", path=path, line=line, column=col) from None
+        raise error(f"invalid YAML: {exc.problem or exc.context}", path=path, line=line, column=col) from None
     except yaml.YAMLError as exc:
-        raise JobFileError(f"invalid YAML: {exc}", path=path) from None
+        raise error(f"invalid YAML: {exc}", path=path) from None
+    return data, (_line_map(node) if node is not None else {})
+
+
+def load_job(path: str | Path) -> LoadedJob:
+    """Read and validate a job file (structure only; options are validated against
+    the registry by :func:`olp_core.validate.validate_job`).
+
+    Raises :class:`JobFileError` naming the file, the line and the key path.
+    """
+    path = Path(path)
+    data, lines = read_yaml_file(path, what="a job file (YAML)", missing="job file not found")
     if not isinstance(data, dict):
         raise JobFileError("expected a mapping with name, cell and stages", path=path, line=1)
-    lines = _line_map(node) if node is not None else {}
     try:
         job = Job.model_validate(data)
     except ValidationError as exc:

@@ -142,36 +142,12 @@ class AppliedEdit:
 
 
 def _read_yaml(path: Path) -> tuple[Any, dict[tuple, int]]:
-    """The file's data and line map, with the job loader's protections (node count, depth,
-    duplicate keys, non-finite numbers)."""
-    import yaml
+    """The file's data and line map, with the job loader's protections (size, UTF-8, node
+    count, depth, duplicate keys, non-finite numbers)."""
+    from olp_core.jobs import read_yaml_file
 
-    from olp_core.errors import JobFileError
-    from olp_core.jobs import _check_nodes, _line_map
-    from olp_core.limits import MAX_JOB_BYTES, regular_file_bytes
-
-    if not path.exists() and not path.is_symlink():
-        raise UserInputError("overrides file not found (the job's 'overrides:' names it)", path=path)
-    raw = regular_file_bytes(path, max_bytes=MAX_JOB_BYTES, what="an overrides file (YAML)", error=JobFileError)
-    try:
-        text = raw.decode("utf-8").removeprefix("\ufeff")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise UserInputError("not UTF-8: expected a UTF-8 text file", path=path, line=line) from None
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        if node is not None:
-            _check_nodes(node, path)
-        data = yaml.safe_load(text)
-    except RecursionError:
-        raise UserInputError("nested too deeply: expected an overrides file", path=path) from None
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        raise UserInputError(f"invalid YAML: {exc.problem or exc.context}", path=path,
-                             line=mark.line + 1 if mark else None) from None
-    except yaml.YAMLError as exc:
-        raise UserInputError(f"invalid YAML: {exc}", path=path) from None
-    return data, (_line_map(node) if node is not None else {})
+    return read_yaml_file(path, what="an overrides file (YAML)", error=UserInputError,
+                          missing="overrides file not found (the job's 'overrides:' names it)")
 
 
 def load_overrides(path: str | Path) -> Overrides:
