@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any, Literal
 from pydantic import Field
 
 from olp_core.collision.clearance import Clearances
+from olp_core.domain.seam import point_names
 from olp_core.stages import Checker, CheckReport, Options, PointIssue, RobotCheck
 
 if TYPE_CHECKING:
@@ -116,7 +117,6 @@ class KinematicChecker(Checker):
         except ImportError:
             return None
         from olp_core.check.program_motion import CONTACT_KINDS
-
         from olp_core.collision.world import CollisionOptions
 
         o = self.options
@@ -182,7 +182,7 @@ class KinematicChecker(Checker):
         for res in out["seams"]:
             seam = by_id[res.seam]
             tps = [seam.approach, *seam.points, seam.retreat]
-            names = ["approach", *_point_names(seam.points), "retreat"]
+            names = ["approach", *point_names(seam.points), "retreat"]
             rc.points += len(tps)
             modes[res.mode] = modes.get(res.mode, 0) + 1
             if res.mode in ("hold", "track", "floor"):
@@ -226,15 +226,3 @@ class KinematicChecker(Checker):
 
 def _role(tp) -> str:
     return tp.role
-
-
-def _point_names(points) -> list[str]:
-    """Names of a seam's weld points: start, mid1, mid2, …, end (vias as via1, …)."""
-    out, counts = [], {}
-    for tp in points:
-        if tp.role in ("start", "end"):
-            out.append(tp.role)
-        else:
-            counts[tp.role] = counts.get(tp.role, 0) + 1
-            out.append(f"{tp.role}{counts[tp.role]}")
-    return out

@@ -75,6 +75,20 @@ class Seam(BaseModel):
         return self.points[-1].position
 
 
+def point_names(points: list[TeachingPoint]) -> list[str]:
+    """Names of a seam's weld points in order, as the check reports them: ``start``,
+    ``mid1``, ``mid2``, …, ``end`` (a role that repeats is numbered: ``via1``, …)."""
+    out: list[str] = []
+    counts: dict[str, int] = {}
+    for tp in points:
+        if tp.role in ("start", "end"):
+            out.append(tp.role)
+        else:
+            counts[tp.role] = counts.get(tp.role, 0) + 1
+            out.append(f"{tp.role}{counts[tp.role]}")
+    return out
+
+
 class SeamSet(BaseModel):
     """The classifier's artifact: all seams of the block in file order."""
 

@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from olp_core.domain.seam import point_names  # the check's names: a point of the panel is the check's point
+
 if TYPE_CHECKING:
     from olp_studio.state import StudioState
 
@@ -47,18 +49,6 @@ class TeachPoint:
     @property
     def key(self) -> str:
         return f"{self.seam}/{self.name}"
-
-
-def point_names(points) -> list[str]:
-    """Names of a seam's weld points as the kinematic check gives them: start, mid1, …, end."""
-    out, counts = [], {}
-    for tp in points:
-        if tp.role in ("start", "end"):
-            out.append(tp.role)
-        else:
-            counts[tp.role] = counts.get(tp.role, 0) + 1
-            out.append(f"{tp.role}{counts[tp.role]}")
-    return out
 
 
 def teaching_points(state: "StudioState", *, solve: bool = True) -> list[TeachPoint]:
