@@ -4,7 +4,6 @@ ends with :func:`placed_floor`. Lengths in mm, angles in degrees."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Mapping
 
 from olp_core.floor.layout import check_floor_layout
@@ -13,21 +12,10 @@ from olp_core.floor.merge import floor_block
 if TYPE_CHECKING:
     from olp_core.context import StageContext
     from olp_core.domain import Block, BlockSet, FloorBlock, Placement
+    from olp_core.floor.markers import MarkerCalibration
 
 
-@dataclass(frozen=True)
-class MeasuredPose:
-    """What a block's markers gave: the measured ``placement`` (floor frame, mm/deg), the
-    residual of each marker after the fit (mm), whether the calibration passed and, when it
-    did not, why."""
-
-    placement: "Placement"
-    residuals_mm: list[float] = field(default_factory=list)
-    ok: bool = True
-    reason: str = ""
-
-
-def measured_pose(entry: "FloorBlock", nominal: "Placement", ctx: "StageContext") -> MeasuredPose:
+def measured_pose(entry: "FloorBlock", nominal: "Placement", ctx: "StageContext") -> "MarkerCalibration":
     """The pose of ``entry`` measured from its marker file (``entry.markers``): the design
     markers of the block (:func:`olp_core.floor.markers.design_markers_mm`, in its {O}), the
     vision sensor's readings (:func:`~olp_core.floor.markers.read_marker_file`) and the rigid
@@ -39,15 +27,13 @@ def measured_pose(entry: "FloorBlock", nominal: "Placement", ctx: "StageContext"
     path = ctx.resolve(entry.markers)
     readings = markers.read_marker_file(path)  # its errors name the file and line
     try:
-        cal = markers.calibrate_block(markers.design_markers_mm(entry.block), readings,
+        return markers.calibrate_block(markers.design_markers_mm(entry.block), readings,
                                       offset_mm=ctx.cell.vision.offset_mm, tolerance_mm=ctx.cell.vision.tolerance_mm,
                                       z_mm=nominal.z_mm)
     except UserInputError as exc:
         if exc.path:
             raise
         raise UserInputError(f"block {entry.name!r}: {exc.message}", path=path) from None
-    return MeasuredPose(placement=cal.placement, residuals_mm=[float(r) for r in cal.residuals_mm], ok=bool(cal.ok),
-                        reason=str(cal.reason))
 
 
 def placed_floor(cad: "BlockSet", nominal_poses: Mapping[str, "Placement"], ctx: "StageContext") -> "Block":
@@ -66,7 +52,7 @@ def placed_floor(cad: "BlockSet", nominal_poses: Mapping[str, "Placement"], ctx:
     poses: dict[str, Placement] = {}
     sources: dict[str, str] = {}
     left_off: dict[str, str] = {}
-    measured: dict[str, MeasuredPose] = {}
+    measured: dict[str, MarkerCalibration] = {}
     for entry in cad.blocks:
         nominal = nominal_poses.get(entry.name)
         if nominal is None:
@@ -89,7 +75,7 @@ def placed_floor(cad: "BlockSet", nominal_poses: Mapping[str, "Placement"], ctx:
     for member in [*floor.members, *floor.left_off]:
         m = measured.get(member.name)
         if m is not None:
-            member.residuals_mm = list(m.residuals_mm)
-            member.calibration_ok = m.ok
+            member.residuals_mm = [float(r) for r in m.residuals_mm]
+            member.calibration_ok = bool(m.ok)
     check_floor_layout(floor.members, ctx.cell.floor)
     return floor
