@@ -131,14 +131,14 @@ def _read_json(path: Path, what: str) -> Any:
 
 
 def _artifact(out_dir: Path, stage: str) -> Any:
-    from olp_core.artifacts import artifact_model, artifact_path
+    """The saved artifact of ``stage``, read as ``olp run --from`` reads it (size, UTF-8, JSON,
+    finite numbers, the model: :func:`olp_core.artifacts.load_artifact`)."""
+    from olp_core.artifacts import artifact_model, artifact_path, load_artifact
 
     p = artifact_path(out_dir, stage)
-    data = _read_json(p, f"artifact of the {stage!r} stage")
-    try:
-        return artifact_model(stage).model_validate(data)
-    except Exception as exc:  # noqa: BLE001 - a damaged artifact is the user's folder
-        raise UserInputError(f"the {stage!r} artifact does not load: {str(exc).splitlines()[0]}", path=p) from None
+    if not p.exists():
+        raise UserInputError(f"no artifact of the {stage!r} stage: expected the output folder of an 'olp run'", path=p)
+    return load_artifact(p, artifact_model(stage))
 
 
 def _as_edit(seam_id: str, e: SeamEdit | dict[str, Any]) -> SeamEdit:
